@@ -1,0 +1,230 @@
+"""The execution: FMU instances and their buffers, created from a plan and always freed.
+
+Each `Simulator` wraps one fmpy `FMU2Slave` and calls the raw FMI functions with value
+references and ctypes buffers prepared once, so a step costs one setReal, one doStep and one
+getReal, with no Python objects made per call. Outputs are read straight into the shared
+value array (`Execution.values`), where every component's outputs sit side by side.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import shutil
+import tempfile
+from collections import deque
+from contextlib import ExitStack
+from pathlib import Path
+
+import fmpy
+import numpy as np
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    defaultCallbacks,
+)
+
+from .graph import Plan
+
+_STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
+
+
+class SimulationError(RuntimeError):
+    """An FMU failed; names the component, the simulation time and the FMU's own log."""
+
+    def __init__(self, component: str, time: float, what: str, log: list[str]):
+        self.component, self.time, self.log = component, time, log
+        tail = "".join(f"\n    {line}" for line in log[-10:])
+        super().__init__(f"component {component!r} failed at t = {time:.6g} s: {what}"
+                         + (f"\n  its log:{tail}" if log else ""))
+
+
+def _uint_array(values: list[int]):
+    return (ctypes.c_uint * max(1, len(values)))(*values)
+
+
+class Simulator:
+    """One FMU instance, with the buffers of its inputs and outputs."""
+
+    def __init__(self, name: str, plan: Plan, values: np.ndarray, out_offset: int,
+                 stack: ExitStack):
+        info = plan.infos[name]
+        comp = plan.spec.components[name]
+        self.name, self.info, self.log = name, info, deque(maxlen=50)
+        self._out_offset = out_offset
+        self.unzip = Path(tempfile.mkdtemp(prefix=f"cosim_{name}_"))
+        stack.callback(shutil.rmtree, self.unzip, True)
+        fmpy.extract(str(info.path), str(self.unzip))
+        self.slave = FMU2Slave(guid=info.md.guid, unzipDirectory=str(self.unzip),
+                               modelIdentifier=info.md.coSimulation.modelIdentifier,
+                               instanceName=name)
+        stack.callback(self._free)
+        self._instantiated = False
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
+        self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self._callbacks.freeMemory = defaultCallbacks.freeMemory
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=False)
+        self._instantiated = True
+        f = self.slave._functions
+        self._get_real, self._set_real = f["fmi2GetReal"], f["fmi2SetReal"]
+        self._do_step, self.component = f["fmi2DoStep"], self.slave.component
+        # outputs (Real, and others stored as floats) into values[out_offset:...]
+        outs = [v for v in info.of("output")]
+        self.out_names = [comp.spec_name(v.name) for v in outs]
+        real_outs = [v for v in outs if v.type == "Real"]
+        self.n_real_out = len(real_outs)
+        self.out_vr = _uint_array([v.vr for v in real_outs])
+        self.out_ptr = ctypes.cast(values.ctypes.data + 8 * out_offset, _DOUBLE_P)
+        self.other_outs = [(out_offset + self.n_real_out + i, v)
+                           for i, v in enumerate(v for v in outs if v.type != "Real")]
+        self.out_index = {comp.spec_name(v.name): out_offset + i
+                          for i, v in enumerate(real_outs + [v for _, v in self.other_outs])}
+        self.n_out = len(outs)
+        # connected inputs
+        links = plan.inputs_of(name)
+        self.real_links = [lk for lk in links if lk.dst_var.type == "Real"]
+        self.other_links = [lk for lk in links if lk.dst_var.type != "Real"]
+        n = len(self.real_links)
+        self.in_vr = _uint_array([lk.dst_var.vr for lk in self.real_links])
+        self.in_buf = (ctypes.c_double * max(1, n))()
+        self.in_np = np.ctypeslib.as_array(self.in_buf)[:n]
+        self.n_in = n
+        self.gain = np.array([lk.gain for lk in self.real_links])
+        self.offset = np.array([lk.offset for lk in self.real_links])
+        self.plain = bool(np.all(self.gain == 1.0) and np.all(self.offset == 0.0))
+        self.src_idx = np.zeros(n, dtype=np.intp)  # filled by Execution once all are laid out
+        self.extrapolated = [i for i, lk in enumerate(self.real_links) if lk.extrapolate]
+
+    # -- FMI calls with status checks -------------------------------------------------------
+    def _logger(self, env, instance, status, category, message):
+        text = message.decode("utf-8", "replace") if message else ""
+        self.log.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {text}")
+
+    def fail(self, time: float, what: str) -> SimulationError:
+        return SimulationError(self.name, time, what, list(self.log))
+
+    def call(self, time: float, what: str, fn, *args):
+        try:
+            return fn(*args)
+        except Exception as exc:  # fmpy raises on status > warning
+            raise self.fail(time, f"{what}: {exc}") from None
+
+    def set_parameters(self, values: dict[str, object], time: float) -> None:
+        comp = self.info
+        by_type: dict[str, tuple[list[int], list]] = {}
+        for name, value in values.items():
+            var = comp.variables[name]
+            vrs, vals = by_type.setdefault(var.type, ([], []))
+            vrs.append(var.vr)
+            vals.append(value.encode() if var.type == "String" else value)
+        setters = {"Real": self.slave.setReal, "Integer": self.slave.setInteger,
+                   "Boolean": self.slave.setBoolean, "String": self.slave.setString}
+        for vtype, (vrs, vals) in by_type.items():
+            self.call(time, f"setting parameters {sorted(values)}", setters[vtype], vrs, vals)
+
+    def step(self, t: float, h: float) -> None:
+        status = self._do_step(self.component, t, h, 1)
+        if status > 1:
+            raise self.fail(t, f"fmi2DoStep({t:.6g}, {h:.6g}) returned "
+                               f"{_STATUS[status] if status < 6 else status}")
+
+    def set_inputs(self, values: np.ndarray, t: float) -> None:
+        if self.n_in:
+            np.take(values, self.src_idx, out=self.in_np)
+            if not self.plain:
+                self.in_np *= self.gain
+                self.in_np += self.offset
+            if self._set_real(self.component, self.in_vr, self.n_in, self.in_buf) > 1:
+                raise self.fail(t, "fmi2SetReal of its inputs failed")
+        for link in self.other_links:
+            v = values[self._other_src[id(link)]] * link.gain + link.offset
+            setter = self.slave.setInteger if link.dst_var.type == "Integer" else \
+                self.slave.setBoolean
+            self.call(t, f"setting {link.dst_var.name}", setter, [link.dst_var.vr],
+                      [int(round(v)) if link.dst_var.type == "Integer" else bool(v)])
+
+    def get_outputs(self, t: float) -> None:
+        if self.n_real_out and self._get_real(self.component, self.out_vr, self.n_real_out,
+                                              self.out_ptr) > 1:
+            raise self.fail(t, "fmi2GetReal of its outputs failed")
+        for index, var in self.other_outs:
+            getter = {"Integer": self.slave.getInteger, "Boolean": self.slave.getBoolean}
+            self.out_ptr[index - self._out_offset] = float(
+                self.call(t, f"reading {var.name}", getter[var.type], [var.vr])[0])
+
+    def get_reals(self, vrs, buf, n: int, t: float) -> None:
+        if self._get_real(self.component, vrs, n, buf) > 1:
+            raise self.fail(t, "fmi2GetReal failed")
+
+    # -- rollback ---------------------------------------------------------------------------
+    def save_state(self, t: float):
+        return self.call(t, "fmi2GetFMUstate", self.slave.getFMUstate)
+
+    def restore_state(self, state, t: float) -> None:
+        self.call(t, "fmi2SetFMUstate", self.slave.setFMUstate, state)
+
+    def free_state(self, state) -> None:
+        self.slave.freeFMUstate(state)
+
+    def _free(self) -> None:
+        if self._instantiated:
+            try:
+                self.slave.terminate()
+            except Exception:  # a failed FMU may refuse to terminate; it is freed all the same
+                pass
+            self.slave.freeInstance()
+            self._instantiated = False
+
+
+class Execution:
+    """All simulators of a plan and the shared value array; a context manager that frees all."""
+
+    def __init__(self, plan: Plan):
+        self.plan = plan
+        self._stack = ExitStack()
+        total = sum(len(info.of("output")) for info in plan.infos.values())
+        n_params = sum(1 for lk in plan.links if lk.src_var.causality != "output")
+        self.values = np.zeros(total + n_params)
+        self.simulators: dict[str, Simulator] = {}
+        self.param_slots: list[tuple[int, str, object]] = []
+
+    def __enter__(self) -> Execution:
+        try:
+            self._open()
+        except BaseException:
+            self._stack.close()
+            raise
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stack.close()
+
+    def _open(self) -> None:
+        plan, offset = self.plan, 0
+        for name in plan.spec.components:
+            sim = Simulator(name, plan, self.values, offset, self._stack)
+            self.simulators[name] = sim
+            offset += sim.n_out
+        # parameter sources get slots after the outputs, filled once after initialisation
+        slot_of: dict[tuple[str, str], int] = {}
+        for link in plan.links:
+            if link.src_var.causality != "output":
+                key = (link.src, link.src_var.name)
+                if key not in slot_of:
+                    slot_of[key] = offset
+                    self.param_slots.append((offset, link.src, link.src_var))
+                    offset += 1
+        for sim in self.simulators.values():
+            src = []
+            for link in sim.real_links:
+                src.append(self.index_of(link, slot_of))
+            sim.src_idx[:] = src
+            sim._other_src = {id(lk): self.index_of(lk, slot_of) for lk in sim.other_links}
+
+    def index_of(self, link, slot_of) -> int:
+        if link.src_var.causality != "output":
+            return slot_of[(link.src, link.src_var.name)]
+        src = self.simulators[link.src]
+        return src.out_index[self.plan.spec.components[link.src].spec_name(link.src_var.name)]

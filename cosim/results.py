@@ -1,0 +1,39 @@
+"""Reading our results files back: columns as float arrays (NaN where not sampled)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+
+@dataclass
+class Results:
+    time: np.ndarray
+    columns: dict[str, np.ndarray]
+    meta: dict
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.time if name == "time" else self.columns[name]
+
+    def unit(self, name: str) -> str:
+        return self.meta.get("columns", {}).get(name, {}).get("unit", "")
+
+
+def read_results(path: str | Path) -> Results:
+    """Read a results CSV and its sidecar; a file cut short by a crash reads up to its last
+    complete row."""
+    path = Path(path)
+    with open(path, encoding="utf-8") as f:
+        header = f.readline().strip().split(",")
+        rows = []
+        for line in f:
+            if not line.endswith("\n"):
+                break  # a partial last line from a run killed mid-write
+            rows.append([float(x) if x else np.nan for x in line.rstrip("\n").split(",")])
+    data = np.array(rows, dtype=float).reshape(-1, len(header))
+    side = path.with_suffix(".yaml")
+    meta = yaml.safe_load(side.read_text(encoding="utf-8")) if side.is_file() else {}
+    return Results(data[:, 0], {h: data[:, i] for i, h in enumerate(header) if i}, meta or {})

@@ -1,0 +1,90 @@
+"""YAML with its origins: every mapping and list remembers the file and line of each entry."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+class Located:
+    """Mixin: where the node itself stands, and `origins[key]` = (file, line) of each entry.
+
+    Entries keep their own origin when specs are merged, so a merged mapping can hold keys
+    from several files.
+    """
+
+    file: str = "?"
+    line: int | None = None
+    origins: dict[Any, tuple[str, int]]
+
+    def where(self, key: Any = None) -> str:
+        if key is not None and key in self.origins:
+            file, line = self.origins[key]
+            return f"{file}:{line}"
+        return f"{self.file}:{self.line}" if self.line else self.file
+
+    def file_of(self, key: Any) -> str:
+        return self.origins.get(key, (self.file, 0))[0]
+
+
+class LDict(dict, Located):
+    def __init__(self, *args: Any, file: str = "?", line: int | None = None, **kw: Any):
+        super().__init__(*args, **kw)
+        self.file, self.line, self.origins = file, line, {}
+
+
+class LList(list, Located):
+    def __init__(self, *args: Any, file: str = "?", line: int | None = None):
+        super().__init__(*args)
+        self.file, self.line, self.origins = file, line, {}
+
+
+class YamlError(ValueError):
+    pass
+
+
+def _convert(node: yaml.Node, loader: yaml.SafeLoader, file: str) -> Any:
+    line = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        out = LDict(file=file, line=line)
+        for key_node, value_node in node.value:
+            key = loader.construct_object(key_node, deep=True)
+            if key in out:
+                raise YamlError(f"{file}:{key_node.start_mark.line + 1}: duplicate key {key!r}")
+            out[key] = _convert(value_node, loader, file)
+            out.origins[key] = (file, key_node.start_mark.line + 1)
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        seq = LList(file=file, line=line)
+        for i, item in enumerate(node.value):
+            seq.append(_convert(item, loader, file))
+            seq.origins[i] = (file, item.start_mark.line + 1)
+        return seq
+    return loader.construct_object(node, deep=True)
+
+
+def load_yaml(path: Path) -> Any:
+    """Load one YAML file into LDict/LList/scalars; errors name the file and line."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise YamlError(f"{path}: cannot read ({exc.strerror})") from None
+    loader = yaml.SafeLoader(text)
+    try:
+        node = loader.get_single_node()
+        return None if node is None else _convert(node, loader, str(path))
+    except yaml.YAMLError as exc:
+        raise YamlError(f"{path}: not valid YAML: {exc}") from None
+    finally:
+        loader.dispose()
+
+
+def plain(obj: Any) -> Any:
+    """LDict/LList back to plain dicts and lists (for dumping)."""
+    if isinstance(obj, dict):
+        return {k: plain(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [plain(v) for v in obj]
+    return obj

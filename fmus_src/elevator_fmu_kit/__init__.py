@@ -1,0 +1,119 @@
+"""Shared helpers for the project's pythonfmu sources.
+
+Travels inside every FMU as a project file, so its package name must be unique in any host.
+`CosimSlave` adds what pythonfmu 0.7.0 leaves out: a unit on every real variable, declared
+output dependencies, outputs with an `initial` attribute, and a rollback that saves the whole
+state (not only the registered variables).
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import String as _String
+
+__all__ = ["CosimSlave", "Fmi2Causality", "Fmi2Variability"]
+
+_OUT = Fmi2Causality.output
+_PAR = Fmi2Causality.parameter
+_IN = Fmi2Causality.input
+_CAUSALITY = {"input": _IN, "output": _OUT, "parameter": _PAR, "local": Fmi2Causality.local}
+# Attributes of Fmi2Slave that are bookkeeping, not model state.
+_NOT_STATE = frozenset({"vars", "log_queue", "instance_name", "resources", "visible", "guid"})
+
+
+class CosimSlave(Fmi2Slave):
+    """Base class of the project's FMUs: declare variables with `real`, `integer`, `boolean`."""
+
+    can_roll_back = True
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._units: dict[str, str] = {}
+        self._deps: dict[str, tuple[str, ...]] = {}
+
+    # -- declarations -------------------------------------------------------------------
+    def _declare(self, cls, name, causality, start, description, depends_on, tunable):
+        caus = _CAUSALITY[causality]
+        if start is not None:
+            setattr(self, name, start)
+        kw: dict[str, Any] = {"causality": caus, "description": description}
+        if caus is _OUT:
+            kw["initial"] = Fmi2Initial.exact
+            self._deps[name] = tuple(depends_on or ())
+        elif caus is _PAR:
+            kw["variability"] = Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
+        if cls is _String:
+            kw["variability"] = Fmi2Variability.discrete if caus is not _PAR else kw["variability"]
+        self.register_variable(cls(name, **kw))
+
+    def real(self, name: str, causality: str, unit: str, start: float | None = 0.0,
+             description: str | None = None, depends_on: tuple[str, ...] | None = None,
+             tunable: bool = False) -> None:
+        """Declare a real variable with its unit ('1' if dimensionless).
+
+        Outputs list the inputs they feed through directly (`depends_on`); an output computed
+        from inputs at get time (a property, start=None) must name them.
+        """
+        self._units[name] = unit
+        start = None if start is None else float(start)
+        self._declare(Real, name, causality, start, description, depends_on, tunable)
+
+    def integer(self, name: str, causality: str, start: int = 0, description: str | None = None,
+                depends_on: tuple[str, ...] | None = None, tunable: bool = False) -> None:
+        self._declare(Integer, name, causality, int(start), description, depends_on, tunable)
+
+    def boolean(self, name: str, causality: str, start: bool = False,
+                description: str | None = None, depends_on: tuple[str, ...] | None = None,
+                tunable: bool = False) -> None:
+        self._declare(Boolean, name, causality, bool(start), description, depends_on, tunable)
+
+    def string(self, name: str, causality: str, start: str = "",
+               description: str | None = None) -> None:
+        self._declare(_String, name, causality, str(start), description, None, False)
+
+    # -- model description ----------------------------------------------------------------
+    def to_xml(self, model_options: dict[str, str] | None = None):
+        opts = {"needsExecutionTool": False, "canGetAndSetFMUstate": self.can_roll_back}
+        opts.update(model_options or {})
+        root = super().to_xml(opts)
+        _add_units(root, self._units)
+        _add_dependencies(root, self._deps)
+        return root
+
+    # -- rollback: the whole state, deep-copied both ways -----------------------------------
+    def _get_fmu_state(self) -> dict[str, Any]:
+        return {k: copy.deepcopy(v) for k, v in self.__dict__.items() if k not in _NOT_STATE}
+
+    def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(copy.deepcopy(state))
+
+
+def _add_units(root, units: dict[str, str]) -> None:
+    from xml.etree.ElementTree import Element, SubElement
+
+    used = sorted({u for u in units.values() if u})
+    if used:
+        defs = Element("UnitDefinitions")
+        for u in used:
+            SubElement(defs, "Unit", {"name": u})
+        cs = list(root).index(root.find("CoSimulation"))
+        root.insert(cs + 1, defs)  # schema order: CoSimulation, UnitDefinitions, ...
+    for sv in root.iter("ScalarVariable"):
+        unit = units.get(sv.get("name"), "")
+        real = sv.find("Real")
+        if real is not None and unit:
+            real.set("unit", unit)
+
+
+def _add_dependencies(root, deps: dict[str, tuple[str, ...]]) -> None:
+    index = {sv.get("name"): i + 1 for i, sv in enumerate(root.iter("ScalarVariable"))}
+    outputs = root.find("ModelStructure/Outputs")
+    if outputs is None:
+        return
+    names = {v: k for k, v in index.items()}
+    for unknown in outputs.findall("Unknown"):
+        name = names[int(unknown.get("index"))]
+        unknown.set("dependencies", " ".join(str(index[d]) for d in deps.get(name, ())))

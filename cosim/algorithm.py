@@ -56,7 +56,7 @@ class Master:
         for sim in sims.values():
             for i in sim.extrapolated:
                 link = sim.real_links[i]
-                e = _Extrapolation(sim, i, link.src, int(sim.src_idx[i]))
+                e = _Extrapolation(sim, i, link.src, int(sim.src_idx[i]) % execution.size)
                 self.extrap[sim.name].append(e)
                 self.extrap_src[link.src].append(e)
         self.jacobi = exp.algorithm == "jacobi"
@@ -86,6 +86,7 @@ class Master:
         # outputs, then one Gauss-Seidel pass so outputs with direct feedthrough see inputs
         for sim in self.ex.simulators.values():
             sim.get_outputs(exp.start)
+        self.ex.held[:] = values
         for stage in self.stages:
             self._exchange(stage, exp.start)
         for sim in self.ex.simulators.values():
@@ -94,12 +95,13 @@ class Master:
 
     def _exchange(self, stage: list[Simulator], t: float) -> None:
         """Set inputs and read outputs without stepping (iterated to a fixed point in loops)."""
-        values = self.ex.values
+        values, held, store = self.ex.values, self.ex.held, self.ex.store
         for _ in range(self.loops.max_iterations if len(stage) > 1 else 1):
             before = values.copy()
             for sim in stage:
-                sim.set_inputs(values, t)
+                sim.set_inputs(store, t)
                 sim.get_outputs(t)
+                held[:] = values
             if len(stage) == 1 or np.allclose(values, before, rtol=0,
                                               atol=self.loops.tolerance):
                 return
@@ -110,6 +112,7 @@ class Master:
         """Step from start to stop; `on_tick(k)` runs after every tick (observers)."""
         h, start, n = self.h, self.start, self.n_ticks
         stages = [(st if len(st) > 1 else st[0], self.dec[st[0].name]) for st in self.stages]
+        held = bool(self.ex.held_slices)
         last_report = time.perf_counter()
         for k in range(n):
             t = start + k * h
@@ -138,6 +141,8 @@ class Master:
                     self._set_inputs(s, t)
                     s.step(t, hk)
                     self._get_outputs(s, t + hk)
+            if held:
+                self.ex.publish(k + 1, n)
             on_tick(k + 1)
             if progress is not None and k % 1000 == 0:
                 now = time.perf_counter()
@@ -146,7 +151,7 @@ class Master:
                     last_report = now
 
     def _set_inputs(self, sim: Simulator, t: float) -> None:
-        sim.set_inputs(self.ex.values, t)
+        sim.set_inputs(self.ex.store, t)
         if self.extrap[sim.name]:
             for e in self.extrap[sim.name]:
                 e.apply(t)
@@ -160,10 +165,11 @@ class Master:
 
     def _iterate(self, members: list[Simulator], t: float, hk: float) -> None:
         """Fixed-point iteration of an algebraic loop over one step, with rollback."""
-        values, tol = self.ex.values, self.loops.tolerance
+        values, store, tol = self.ex.values, self.ex.store, self.loops.tolerance
+        size = self.ex.size
         states = [m.save_state(t) for m in members]
         try:
-            guess = values.copy()
+            guess = store.copy()
             for it in range(1, self.loops.max_iterations + 1):
                 self.iterations += 1
                 for m in members:
@@ -172,13 +178,13 @@ class Master:
                     m.step(t, hk)
                 for m in members:
                     m.get_outputs(t + hk)
-                residual = float(np.max(np.abs(values - guess)))
+                residual = float(np.max(np.abs(values - guess[:size])))
                 if residual <= tol * (1.0 + float(np.max(np.abs(values)))):
                     for m in members:
                         for e in self.extrap_src[m.name]:
                             e.source_updated(t + hk, values)
                     return
-                guess = values.copy()
+                guess = store.copy()
                 for m, s in zip(members, states):
                     m.restore_state(s, t)
             names = ", ".join(m.name for m in members)

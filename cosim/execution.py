@@ -65,7 +65,7 @@ class Simulator:
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
         self._callbacks.freeMemory = defaultCallbacks.freeMemory
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=False)
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
         self._instantiated = True
         f = self.slave._functions
         self._get_real, self._set_real = f["fmi2GetReal"], f["fmi2SetReal"]
@@ -179,16 +179,25 @@ class Simulator:
 
 
 class Execution:
-    """All simulators of a plan and the shared value array; a context manager that frees all."""
+    """All simulators of a plan and the shared value store; a context manager that frees all.
+
+    `store` has two halves of `size` slots: `values`, every output as last read (a component
+    stepping over several base steps is ahead of the master time there), and `held`, the
+    outputs of such components as of their last communication point. An input whose source
+    steps more coarsely than its destination reads `held`: zero-order hold, no look-ahead.
+    """
 
     def __init__(self, plan: Plan):
         self.plan = plan
         self._stack = ExitStack()
         total = sum(len(info.of("output")) for info in plan.infos.values())
         n_params = sum(1 for lk in plan.links if lk.src_var.causality != "output")
-        self.values = np.zeros(total + n_params)
+        self.size = total + n_params
+        self.store = np.zeros(2 * self.size)
+        self.values, self.held = self.store[:self.size], self.store[self.size:]
         self.simulators: dict[str, Simulator] = {}
         self.param_slots: list[tuple[int, str, object]] = []
+        self.held_slices: list[tuple[int, int, int]] = []  # (first, end, decimation)
 
     def __enter__(self) -> Execution:
         try:
@@ -204,8 +213,10 @@ class Execution:
     def _open(self) -> None:
         plan, offset = self.plan, 0
         for name in plan.spec.components:
-            sim = Simulator(name, plan, self.values, offset, self._stack)
+            sim = Simulator(name, plan, self.store, offset, self._stack)
             self.simulators[name] = sim
+            if plan.decimation[name] > 1:
+                self.held_slices.append((offset, offset + sim.n_out, plan.decimation[name]))
             offset += sim.n_out
         # parameter sources get slots after the outputs, filled once after initialisation
         slot_of: dict[tuple[str, str], int] = {}
@@ -224,7 +235,21 @@ class Execution:
             sim._other_src = {id(lk): self.index_of(lk, slot_of) for lk in sim.other_links}
 
     def index_of(self, link, slot_of) -> int:
+        """Where in `store` a link's destination reads its source."""
         if link.src_var.causality != "output":
             return slot_of[(link.src, link.src_var.name)]
         src = self.simulators[link.src]
-        return src.out_index[self.plan.spec.components[link.src].spec_name(link.src_var.name)]
+        i = src.out_index[self.plan.spec.components[link.src].spec_name(link.src_var.name)]
+        dec = self.plan.decimation
+        return i + self.size if dec[link.src] > dec[link.dst] else i
+
+    def output_index(self, comp: str, name: str) -> int:
+        """Where in `store` an output stands as of the master time (held if stepping coarsely)."""
+        i = self.simulators[comp].out_index[name]
+        return i + self.size if self.plan.decimation[comp] > 1 else i
+
+    def publish(self, k: int, n_ticks: int) -> None:
+        """At tick k, copy to `held` the outputs of components whose step ends there."""
+        for first, end, d in self.held_slices:
+            if k % d == 0 or k == n_ticks:
+                self.held[first:end] = self.values[first:end]

@@ -41,7 +41,7 @@ class CsvRecorder:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.n_ticks, exp = plan.n_ticks, plan.spec.experiment
         self.start, self.h, self.flush_interval = exp.start, exp.step, exp.flush_interval
-        self.values = execution.values
+        self.store = execution.store
         cols = plan.columns
         self.names = [f"{c.component}.{c.name}" for c in cols]
         # outputs come from the shared value array; other variables are read from their FMU
@@ -51,10 +51,9 @@ class CsvRecorder:
         for i, c in enumerate(cols):
             sim = execution.simulators[c.component]
             if c.var.causality == "output":
-                src[i] = sim.out_index[c.name]
+                src[i] = execution.output_index(c.component, c.name)
             elif c.var.type == "Real":
                 by_comp.setdefault(c.component, []).append(i)
-        self.scratch = np.zeros(len(cols))
         for comp, idx in by_comp.items():
             n = len(idx)
             vrs = (ctypes.c_uint * n)(*[cols[i].var.vr for i in idx])
@@ -89,7 +88,7 @@ class CsvRecorder:
                 return
             row = self.block[self.rows]
             row[0] = self.start + k * self.h
-            np.take(self.values, self.src, out=row[1:])
+            np.take(self.store, self.src, out=row[1:])
             if self.extra or self.other:
                 self._read_extra(row, k)
         else:
@@ -98,7 +97,7 @@ class CsvRecorder:
                 return
             row = self.block[self.rows]
             row[0] = self.start + k * self.h
-            np.take(self.values, self.src, out=row[1:])
+            np.take(self.store, self.src, out=row[1:])
             if self.extra or self.other:
                 self._read_extra(row, k)
             for d in self.groups:

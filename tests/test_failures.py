@@ -1,0 +1,86 @@
+"""An FMU that fails mid-run: a clear message, a readable partial result, nothing left over."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosim import read_results, simulate
+from cosim.execution import SimulationError
+
+
+def _leftovers() -> set[str]:
+    return {p.name for p in Path(tempfile.gettempdir()).glob("cosim_*_*")
+            if not p.name.startswith(("cosim_test_build_", "cosim_build_"))}
+
+
+def failing_spec(fixture_fmus, t_fail=0.5):
+    return {
+        "name": "fails",
+        "components": {
+            "ramp": {"fmu": str(fixture_fmus["fails_at"]), "parameters": {"t_fail": t_fail}},
+            "g": {"fmu": str(fixture_fmus["loop_gain"])},
+        },
+        "connections": ["ramp.y -> g.u"],
+        "experiment": {"stop": 2.0, "step": 0.01, "flush_interval": 0.05},
+    }
+
+
+def test_failure_names_component_time_and_log(fixture_fmus, write_spec, tmp_path):
+    before = _leftovers()
+    out = tmp_path / "r.csv"
+    with pytest.raises(SimulationError) as err:
+        simulate(write_spec(failing_spec(fixture_fmus)), out)
+    msg = str(err.value)
+    assert "component 'ramp' failed at t = 0.5 s" in msg
+    assert "discard" in msg and "planted failure at t=0.510 s" in msg
+    r = read_results(out)
+    assert r.meta["status"] == "failed" and "ramp" in r.meta["error"]
+    # everything up to the failure is on disk: 51 rows, t = 0 .. 0.5
+    np.testing.assert_allclose(r.time, np.arange(51) * 0.01, atol=1e-12)
+    np.testing.assert_allclose(r["ramp.y"][1:], r.time[1:], atol=1e-12)
+    assert _leftovers() == before
+
+
+def test_cli_reports_failure_in_one_line(fixture_fmus, write_spec, tmp_path, capsys):
+    from cosim.cli import main
+
+    code = main(["run", str(write_spec(failing_spec(fixture_fmus))), "--out",
+                 str(tmp_path / "r.csv")])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert err.startswith("error: component 'ramp' failed at t = 0.5 s")
+
+
+def test_killed_run_leaves_readable_results(fixture_fmus, write_spec, tmp_path):
+    """SIGKILL from outside: what was flushed (every flush_interval of wall time) stays."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from conftest import two_mass_spec
+
+    spec = two_mass_spec(fixture_fmus, stop=600.0)
+    spec["experiment"]["flush_interval"] = 0.1
+    out = tmp_path / "r.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "cosim.cli", "run",
+                             str(write_spec(spec)), "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            env=dict(os.environ))
+    try:
+        deadline = time.time() + 30
+        while time.time() < deadline and (not out.exists() or out.stat().st_size < 50_000):
+            time.sleep(0.05)
+        time.sleep(0.3)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    r = read_results(out)
+    assert r.meta["status"] == "running"
+    assert len(r.time) > 100
+    np.testing.assert_allclose(np.diff(r.time), 0.001, atol=1e-9)

@@ -76,7 +76,7 @@ class Master:
             if params:
                 sim.set_parameters(params, exp.start)
             sim.call(exp.start, "fmi2EnterInitializationMode", sim.slave.enterInitializationMode)
-        for name, sim in self.ex.simulators.items():
+        for sim in self.ex.simulators.values():
             sim.call(exp.start, "fmi2ExitInitializationMode", sim.slave.exitInitializationMode)
         getters = {"Real": "getReal", "Integer": "getInteger", "Boolean": "getBoolean"}
         for slot, src, var in self.ex.param_slots:
@@ -118,7 +118,7 @@ class Master:
             t = start + k * h
             if self.jacobi:
                 due = [(s, d) for s, d in stages if k % d == 0]
-                for s, d in due:
+                for s, _ in due:
                     if not isinstance(s, list):
                         self._set_inputs(s, t)
                 for s, d in due:
@@ -170,7 +170,7 @@ class Master:
         states = [m.save_state(t) for m in members]
         try:
             guess = store.copy()
-            for it in range(1, self.loops.max_iterations + 1):
+            for _ in range(self.loops.max_iterations):
                 self.iterations += 1
                 for m in members:
                     m.set_inputs(guess, t)
@@ -189,8 +189,9 @@ class Master:
                     m.restore_state(s, t)
             names = ", ".join(m.name for m in members)
             raise LoopError(f"algebraic loop of {names} did not converge at t = {t:.6g} s: "
-                            f"residual {residual:.3g} after {it} iterations (tolerance {tol:g}; "
-                            "raise experiment.loops.max_iterations or break the loop)")
+                            f"residual {residual:.3g} after {self.loops.max_iterations} "
+                            f"iterations (tolerance {tol:g}; raise "
+                            "experiment.loops.max_iterations or break the loop)")
         finally:
             for m, s in zip(members, states):
                 m.free_state(s)

@@ -19,9 +19,9 @@ import fmpy
 import numpy as np
 from fmpy.fmi2 import (
     FMU2Slave,
+    defaultCallbacks,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
-    defaultCallbacks,
 )
 
 from .graph import Plan

@@ -176,7 +176,7 @@ def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> 
     seen: dict[tuple[str, str], ConnectionSpec] = {}
     for conn in spec.connections:
         ends = []
-        for (cname, vname), role in ((conn.src, "from"), (conn.dst, "to")):
+        for cname, vname in (conn.src, conn.dst):
             comp = spec.components.get(cname)
             if comp is None:
                 problems.append(f"{conn.where}: connection {conn}: no component {cname!r} "

@@ -29,6 +29,20 @@ def sidecar_path(csv_path: Path) -> Path:
     return csv_path.with_suffix(".yaml")
 
 
+def check_output(csv_path: Path, spec_file: Path) -> None:
+    """Refuse an output whose sidecar would overwrite the spec or a file that is not ours."""
+    side = sidecar_path(Path(csv_path)).resolve()
+    if side == Path(spec_file).resolve():
+        raise ValueError(f"--out {csv_path}: its sidecar {side.name} would overwrite the spec; "
+                         "choose another name or folder")
+    if side.is_file():
+        with open(side, encoding="utf-8", errors="replace") as f:
+            head = f.read(64)
+        if not head.startswith(f"format: {FORMAT}"):
+            raise ValueError(f"--out {csv_path}: {side} exists and is not a results sidecar; "
+                             "it would be overwritten (choose another name)")
+
+
 def _write_atomic(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(text, encoding="utf-8")
@@ -49,7 +63,6 @@ class CsvRecorder:
         self.extra: list[tuple] = []
         by_comp: dict[str, list[int]] = {}
         for i, c in enumerate(cols):
-            sim = execution.simulators[c.component]
             if c.var.causality == "output":
                 src[i] = execution.output_index(c.component, c.name)
             elif c.var.type == "Real":

@@ -11,7 +11,7 @@ from . import __version__
 from .algorithm import LoopError, Master
 from .execution import Execution, SimulationError
 from .graph import Plan, build_plan
-from .observer import CsvRecorder
+from .observer import CsvRecorder, check_output
 from .spec import SystemSpec, load_spec
 
 
@@ -49,6 +49,7 @@ def simulate(spec: SystemSpec | str | Path | Plan, out: str | Path | None = None
     plan = spec if isinstance(spec, Plan) else prepare(spec, overrides=overrides,
                                                        stop_time=stop_time, seed=seed)
     out = Path(out) if out is not None else default_output(plan.spec)
+    check_output(out, plan.spec.file)
     exp = plan.spec.experiment
     meta = {
         "package_version": __version__,

@@ -84,3 +84,15 @@ def test_killed_run_leaves_readable_results(fixture_fmus, write_spec, tmp_path):
     assert r.meta["status"] == "running"
     assert len(r.time) > 100
     np.testing.assert_allclose(np.diff(r.time), 0.001, atol=1e-9)
+
+
+def test_output_never_overwrites_the_spec(fixture_fmus, write_spec, tmp_path):
+    from conftest import two_mass_spec
+
+    spec = write_spec(two_mass_spec(fixture_fmus, stop=0.1), "r.yaml")
+    with pytest.raises(ValueError, match="would overwrite the spec"):
+        simulate(spec, tmp_path / "r.csv")
+    (tmp_path / "notes.yaml").write_text("my notes\n")
+    with pytest.raises(ValueError, match="is not a results sidecar"):
+        simulate(spec, tmp_path / "notes.csv")
+    assert (tmp_path / "notes.yaml").read_text() == "my notes\n"

@@ -56,8 +56,8 @@ def test_gauss_seidel_no_worse_than_jacobi(fixture_fmus, write_spec, tmp_path):
 def test_multirate_holds_the_slow_output(fixture_fmus, write_spec, tmp_path):
     rec = [{"variables": ["a.*", "b.*", "a.F_c"]}]
     slow = write_spec(two_mass_spec(fixture_fmus, step=0.001, interval_b=0.004, stop=2.0,
-                                    record=rec), "slow.yaml")
-    fast = write_spec(two_mass_spec(fixture_fmus, step=0.001, stop=2.0, record=rec), "fast.yaml")
+                                    record=rec), "slow_spec.yaml")
+    fast = write_spec(two_mass_spec(fixture_fmus, step=0.001, stop=2.0, record=rec), "fast_spec.yaml")
     simulate(slow, tmp_path / "slow.csv")
     simulate(fast, tmp_path / "fast.csv")
     r, f = read_results(tmp_path / "slow.csv"), read_results(tmp_path / "fast.csv")
@@ -80,7 +80,7 @@ def test_linear_extrapolation_beats_hold_for_a_slow_source(fixture_fmus, write_s
     errors = {}
     for extrap in (False, True):
         spec = write_spec(two_mass_spec(fixture_fmus, step=0.001, interval_b=0.008, stop=2.0,
-                                        extrapolate=extrap), f"x{extrap}.yaml")
+                                        extrapolate=extrap), f"spec_x{extrap}.yaml")
         simulate(spec, tmp_path / f"x{extrap}.csv")
         r = read_results(tmp_path / f"x{extrap}.csv")
         errors[extrap] = np.max(np.abs(r["a.x"] - monolithic(r.time)[0]))

@@ -10,6 +10,7 @@ import hashlib
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree as ET
 
 from fmpy import read_model_description
 from fmpy.model_description import ModelDescription, ModelVariable
@@ -83,11 +84,19 @@ def load_fmu_info(path: Path) -> FmuInfo:
     if not zipfile.is_zipfile(path):
         raise FmuError(f"{path}: not an FMU (an FMU is a zip archive)")
     try:
+        with zipfile.ZipFile(path) as zf:
+            root = ET.fromstring(zf.read("modelDescription.xml"))
+    except KeyError:
+        raise FmuError(f"{path}: not an FMU (no modelDescription.xml in the archive)") from None
+    except (zipfile.BadZipFile, ET.ParseError) as exc:
+        raise FmuError(f"{path}: cannot read modelDescription.xml: {exc}") from None
+    version = root.get("fmiVersion", "?")
+    if version != "2.0":
+        raise FmuError(f"{path}: FMI {version}; only FMI 2.0 co-simulation is supported")
+    try:
         md = read_model_description(str(path), validate=False)
     except Exception as exc:  # fmpy raises plain Exceptions for bad archives
         raise FmuError(f"{path}: cannot read modelDescription.xml: {exc}") from None
-    if md.fmiVersion != "2.0":
-        raise FmuError(f"{path}: FMI {md.fmiVersion}; only FMI 2.0 co-simulation is supported")
     if md.coSimulation is None:
         raise FmuError(f"{path}: model exchange only; a co-simulation FMU is needed")
     units = {u.name: u for u in md.unitDefinitions}

@@ -57,7 +57,8 @@ def test_multirate_holds_the_slow_output(fixture_fmus, write_spec, tmp_path):
     rec = [{"variables": ["a.*", "b.*", "a.F_c"]}]
     slow = write_spec(two_mass_spec(fixture_fmus, step=0.001, interval_b=0.004, stop=2.0,
                                     record=rec), "slow_spec.yaml")
-    fast = write_spec(two_mass_spec(fixture_fmus, step=0.001, stop=2.0, record=rec), "fast_spec.yaml")
+    fast = write_spec(two_mass_spec(fixture_fmus, step=0.001, stop=2.0, record=rec),
+                      "fast_spec.yaml")
     simulate(slow, tmp_path / "slow.csv")
     simulate(fast, tmp_path / "fast.csv")
     r, f = read_results(tmp_path / "slow.csv"), read_results(tmp_path / "fast.csv")

@@ -2,7 +2,8 @@
 
 A spec names components (an FMU or a pythonfmu source, parameters, a communication interval,
 a variable-name map), connections `a.x -> b.u` (gain, offset, linear extrapolation), and an
-experiment (start, stop, base step, algorithm, seed, recording). `extends:` merges a base spec:
+experiment (start, stop, base step, algorithm, seed, recording), and `constants:` that
+parameters use as "= expression". `extends:` merges a base spec:
 components merge key by key (`null` deletes one, `replace: true` replaces it), connections are
 edited by destination (`remove:`, `add:`). Every error names file, line and key path.
 """
@@ -16,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from .expr import ExprError, evaluate, is_expression
 from .yamlsrc import LDict, LList, YamlError, load_yaml, plain
 
 
@@ -100,11 +102,13 @@ class SystemSpec:
     connections: list[ConnectionSpec]
     experiment: ExperimentSpec
     description: str = ""
+    constants: dict[str, float] = field(default_factory=dict)
     raw: dict[str, Any] = field(default_factory=dict)
 
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
-_TOP_KEYS = {"name", "description", "extends", "components", "connections", "experiment"}
+_TOP_KEYS = {"name", "description", "extends", "constants", "components", "connections",
+             "experiment"}
 _COMP_KEYS = {"fmu", "parameters", "interval", "variables", "dependencies", "replace",
               "description"}
 _CONN_KEYS = {"from", "to", "gain", "offset", "extrapolate"}
@@ -235,6 +239,15 @@ def _apply_set(raw: LDict, text: str, problems: list[str]) -> None:
     comp, dot, param = target.strip().partition(".")
     if not sep or not dot or not param:
         problems.append(f"--set {text!r}: expected component.parameter=value")
+        return
+    if comp == "constants":
+        consts = raw.get("constants")
+        if not isinstance(consts, dict) or param not in consts:
+            problems.append(f"--set {text!r}: no constant {param!r} (constants: "
+                            f"{', '.join(consts or {}) or 'none'})")
+            return
+        consts[param] = yaml.safe_load(value)
+        consts.origins[param] = ("--set", 0)
         return
     comps = raw.get("components") or {}
     if comp not in comps or not isinstance(comps[comp], dict):
@@ -414,8 +427,41 @@ def _experiment(node: Any, where: str, problems: list[str]) -> ExperimentSpec:
                           flush_interval=flush)
 
 
+def _constants(node: Any, where: str, problems: list[str]) -> dict[str, float]:
+    if node is None:
+        return {}
+    if not isinstance(node, dict):
+        problems.append(f"{where}: constants: expected a mapping of name to number")
+        return {}
+    out: dict[str, float] = {}
+    for name, value in node.items():
+        at = node.where(name)
+        try:
+            if is_expression(value):
+                value = evaluate(value.lstrip()[1:], out)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ExprError(f"{value!r} is not a number or an '= expression'")
+            out[str(name)] = value
+        except ExprError as exc:
+            problems.append(f"{at}: constants.{name}: {exc}")
+    return out
+
+
+def _resolve_expressions(components: dict[str, ComponentSpec], constants: dict[str, float],
+                         problems: list[str]) -> None:
+    for comp in components.values():
+        for key, value in comp.parameters.items():
+            if is_expression(value):
+                try:
+                    comp.parameters[key] = evaluate(value.lstrip()[1:], constants)
+                except ExprError as exc:
+                    problems.append(f"{comp.param_where.get(key, comp.where)}: components."
+                                    f"{comp.name}.parameters.{key}: {exc}")
+
+
 def _validate(raw: LDict, path: Path, problems: list[str]) -> SystemSpec:
     _unknown_keys(raw, _TOP_KEYS - {"extends"}, "", problems)
+    constants = _constants(raw.get("constants"), raw.where("constants"), problems)
     comps_node = raw.get("components")
     components: dict[str, ComponentSpec] = {}
     if not isinstance(comps_node, dict) or not comps_node:
@@ -438,7 +484,9 @@ def _validate(raw: LDict, path: Path, problems: list[str]) -> SystemSpec:
         conn = _connection(item, conns_node.where(i), problems)
         if conn is not None:
             connections.append(conn)
+    _resolve_expressions(components, constants, problems)
     experiment = _experiment(raw.get("experiment"), raw.where("experiment"), problems)
     return SystemSpec(name=str(raw.get("name", path.stem)), file=path.resolve(),
                       components=components, connections=connections, experiment=experiment,
-                      description=str(raw.get("description", "")), raw=plain(raw))
+                      description=str(raw.get("description", "")), constants=constants,
+                      raw=plain(raw))

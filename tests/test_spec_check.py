@@ -121,3 +121,19 @@ def test_extends_problems(write_spec, tmp_path):
     assert "no component 'q'" in problems_of(tmp_path / "base.yaml", ["q.k=1"])
     write_spec("components: [\n", "broken.yaml")
     assert "not valid YAML" in problems_of(tmp_path / "broken.yaml")
+
+
+def test_constants_and_expressions(fixture_fmus, write_spec, tmp_path):
+    base = two_mass_spec(fixture_fmus)
+    base["constants"] = {"m_total": 3.0, "m_a": 1.0, "m_b": "= m_total - m_a"}
+    base["components"]["b"]["parameters"] = {"m": "= m_b", "k": "= 100 * (m_b + 0.5) ** 2"}
+    path = write_spec(base, "base.yaml")
+    spec = load_spec(path)
+    assert spec.components["b"].parameters == {"m": 2.0, "k": 625.0}
+    write_spec("extends: base.yaml\nconstants: {m_total: 4.0}\n", "child.yaml")
+    assert load_spec(tmp_path / "child.yaml").components["b"].parameters["m"] == 3.0
+    assert load_spec(path, ["constants.m_a=2"]).components["b"].parameters["m"] == 1.0
+    base["components"]["b"]["parameters"] = {"m": "= m_c + 1", "k": "= __import__('os')"}
+    msg = problems_of(write_spec(base, "bad.yaml"))
+    assert "unknown name 'm_c'" in msg and "only numbers, constants" in msg
+    assert "no constant 'zz'" in problems_of(path, ["constants.zz=1"])

@@ -118,7 +118,7 @@ class Simulator:
             var = comp.variables[name]
             vrs, vals = by_type.setdefault(var.type, ([], []))
             vrs.append(var.vr)
-            vals.append(value.encode() if var.type == "String" else value)
+            vals.append(value)
         setters = {"Real": self.slave.setReal, "Integer": self.slave.setInteger,
                    "Boolean": self.slave.setBoolean, "String": self.slave.setString}
         for vtype, (vrs, vals) in by_type.items():

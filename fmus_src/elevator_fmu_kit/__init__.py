@@ -45,8 +45,8 @@ class CosimSlave(Fmi2Slave):
             self._deps[name] = tuple(depends_on or ())
         elif caus is _PAR:
             kw["variability"] = Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
-        if cls is _String:
-            kw["variability"] = Fmi2Variability.discrete if caus is not _PAR else kw["variability"]
+        if cls is not Real and caus is not _PAR:
+            kw["variability"] = Fmi2Variability.discrete  # FMI: no continuous non-reals
         self.register_variable(cls(name, **kw))
 
     def real(self, name: str, causality: str, unit: str, start: float | None = 0.0,

@@ -1,0 +1,200 @@
+"""Hoisting: sheave and rotor, motor on its bed-plate mount, ropes, counterweight, travelling
+cable and compensation chain, rope-sheave traction (thesis 3.2).
+
+Coordinates: heights above the lowest landing, up positive; q = r theta + s is the rope
+conveyed over the sheave towards the counterweight side (s: slip). With roping ratio R
+(2:1 here), the car-side rope set (R falls of n ropes between sheave, car pulleys and hitch)
+stretches by e_c = q + z_m - R y_b + C_c, the counterweight side by e_w = -q + z_m - R y_w'
++ C_w (y_b: car pulleys, y_w': counterweight pulley, z_m: motor lift on its mount). Each side
+is a rope of length L (n EA / L, stiffness following the car's position) in series with its
+hitch spring; tension T = k e + beta k de/dt (no compression); the falls carry R T.
+Rope weight adds n rho g L_fall to each side's tension at the sheave. Traction: the rope
+sticks while |T_c - T_w| <= min(T_c, T_w)(e^(mu alpha) - 1) (Euler-Eytelwein) and slips,
+quasi-statically, by what restores that limit otherwise.
+
+The car is cut across its ropes: inputs are the car pulleys' position and velocity, outputs
+the rope force on them and the cable and chain weight on the car. Integration: symplectic
+Euler at a fixed internal step; the brake holds the sheave by stick-slip friction up to its
+torque capacity. White noise (one-sided PSD over 0 .. 1/(2 noise_dt)) acts on the motor.
+"""
+
+from __future__ import annotations
+
+import math
+
+from elevator_fmu_kit import CosimSlave
+from elevator_fmu_kit.noise import WhiteNoise
+
+
+class elevator_hoisting(CosimSlave):
+    description = "Elevator hoisting: sheave, mount, ropes, counterweight, traction"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        r = self.real
+        r("gravity", "parameter", "m/s2", 9.81)
+        r("sheave_radius", "parameter", "m", 0.17)
+        r("roping", "parameter", "1", 2.0)
+        r("sheave_inertia", "parameter", "kg.m2", 12.0, "rotor and sheave")
+        r("motor_mass", "parameter", "kg", 250.0, "stationary motor mass on the mount")
+        r("mount_stiffness", "parameter", "N/m", 5.7e6)
+        r("mount_damping", "parameter", "N.s/m", 3.8e3)
+        r("n_ropes", "parameter", "1", 4.0)
+        r("rope_EA", "parameter", "N", 2.6e6, "axial stiffness of one rope")
+        r("rope_density", "parameter", "kg/m", 0.23, "per rope")
+        r("rope_beta", "parameter", "s", 1.0e-3, "stiffness-proportional rope damping")
+        r("rope_factor", "parameter", "1", 1.0, "factor on rope_EA")
+        r("hitch_stiffness", "parameter", "N/m", 2.0e6, "rope fixation spring, per side")
+        r("sheave_height", "parameter", "m", 21.6)
+        r("car_mass_total", "parameter", "kg", 840.0, "car with its load, for the pretension")
+        r("cwt_mass", "parameter", "kg", 970.0)
+        r("cwt_top_offset", "parameter", "m", 2.5, "counterweight pulley above its bottom")
+        r("cwt_position_at_bottom", "parameter", "m", 18.3, "cwt bottom with the car at 0")
+        r("initial_position", "parameter", "m", 18.0, "car floor at the start")
+        r("beam_offset", "parameter", "m", 0.4, "car pulleys below the car floor")
+        r("tc_density", "parameter", "kg/m", 0.435, "travelling cable")
+        r("tc_fix_height", "parameter", "m", 9.0)
+        r("tc_length", "parameter", "m", 10.5)
+        r("chain_density", "parameter", "kg/m", 0.0, "compensation chain")
+        r("chain_length", "parameter", "m", 20.0)
+        r("traction_mu", "parameter", "1", 0.2, "equivalent groove friction coefficient")
+        r("wrap_angle", "parameter", "rad", math.pi)
+        r("internal_step", "parameter", "s", 2.5e-4)
+        r("noise_psd", "parameter", "N2/Hz", 0.0, "white vertical force on the motor")
+        r("noise_dt", "parameter", "s", 1e-3)
+        self.integer("seed", "parameter", 0)
+        r("torque", "input", "N.m", 0.0, "air-gap torque")
+        r("brake_torque", "input", "N.m", 1.0e4, "brake holding capacity")
+        r("beam_position", "input", "m", 17.6)
+        r("beam_velocity", "input", "m/s", 0.0)
+        r("car_position", "input", "m", 18.0)
+        r("cwt_buffer_force", "input", "N", 0.0, "upward, from the buffer")
+        r("rope_force", "output", "N", 0.0, "upward on the car pulleys")
+        r("hang_force", "output", "N", 0.0, "downward on the car: cable and chain")
+        r("sheave_speed", "output", "rad/s", 0.0)
+        r("sheave_angle", "output", "rad", 0.0)
+        r("cwt_position", "output", "m", 0.0, "counterweight bottom")
+        r("cwt_velocity", "output", "m/s", 0.0)
+        r("rope_torque", "output", "N.m", 0.0, "load torque of the ropes on the sheave")
+        r("tension_car", "output", "N", 0.0, "car-side rope tension at the sheave")
+        r("tension_cwt", "output", "N", 0.0, "counterweight-side rope tension at the sheave")
+        r("slip", "output", "m", 0.0, "rope slip over the sheave")
+        r("mount_deflection", "output", "m", 0.0, "motor lift from its static position")
+        r("energy", "output", "J", 0.0, "kinetic, spring and gravity energy of this part")
+
+    # -- geometry and forces ---------------------------------------------------------------
+    def _k(self, length: float) -> float:
+        ea = self.n_ropes * self.rope_EA * self.rope_factor
+        return 1.0 / (max(length, 0.05) / ea + 1.0 / self.hitch_stiffness)
+
+    def _hang(self, y_car: float, y_w: float) -> tuple[float, float]:
+        g = self.gravity
+        w_tc = self.tc_density * g * (y_car - self.tc_fix_height + self.tc_length) / 2
+        lb = (y_car + y_w - self.chain_length) / 2
+        return (w_tc + self.chain_density * g * (y_car - lb), self.chain_density * g * (y_w - lb))
+
+    def _lengths(self, y_b: float, y_w: float) -> tuple[float, float]:
+        r = self.roping
+        lc = self.sheave_height - y_b
+        lw = self.sheave_height - (y_w + self.cwt_top_offset)
+        return r * lc, r * lw  # rope length per side (all falls)
+
+    def exit_initialization_mode(self):
+        g, R = self.gravity, self.roping
+        self._y_b = self.initial_position - self.beam_offset
+        self.cwt_position = self.cwt_position_at_bottom - self.initial_position
+        hang_c, hang_w = self._hang(self.initial_position, self.cwt_position)
+        t_c = (self.car_mass_total * g + hang_c) / R
+        t_w = (self.cwt_mass * g + hang_w) / R
+        lc, lw = self._lengths(self._y_b, self.cwt_position)
+        self._rho_g = self.n_ropes * self.rope_density * g
+        ts_c, ts_w = t_c + self._rho_g * lc / R, t_w + self._rho_g * lw / R
+        self._z0 = -(self.motor_mass * g + ts_c + ts_w) / self.mount_stiffness
+        self._z, self._vz = self._z0, 0.0
+        self._yw_top = self.cwt_position + self.cwt_top_offset
+        self._cc = t_c / self._k(lc) - self._z0 + R * self._y_b
+        self._cw = t_w / self._k(lw) - self._z0 + R * self._yw_top
+        self._theta = self._w = self._s = self._ds = self._vw = 0.0
+        self._ratio = math.exp(self.traction_mu * self.wrap_angle) - 1.0
+        self._noise = WhiteNoise(self.seed, [self.noise_psd], self.noise_dt)
+        self._outputs(t_c, t_w, ts_c, ts_w, hang_c)
+
+    def _tensions(self, y_b, v_b, yw_top, vw):
+        R, r = self.roping, self.sheave_radius
+        lc, lw = self._lengths(y_b, yw_top - self.cwt_top_offset)
+        kc, kw = self._k(lc), self._k(lw)
+        q, dq = r * self._theta + self._s, r * self._w + self._ds
+        ec = q + self._z - R * y_b + self._cc
+        ew = -q + self._z - R * yw_top + self._cw
+        dec = dq + self._vz - R * v_b
+        dew = -dq + self._vz - R * vw
+        t_c = max(0.0, kc * ec + self.rope_beta * kc * dec)
+        t_w = max(0.0, kw * ew + self.rope_beta * kw * dew)
+        return t_c, t_w, kc, kw, lc, lw
+
+    def do_step(self, t, dt):
+        g, R, r, J = self.gravity, self.roping, self.sheave_radius, self.sheave_inertia
+        n = max(1, round(dt / self.internal_step))
+        h = dt / n
+        v_b = self.beam_velocity
+        for i in range(n):
+            # the car pulleys move on at their velocity through the step (first-order hold):
+            # a held position would bias the rope force by about k v dt / 2
+            y_b = self.beam_position + v_b * i * h
+            yw = self._yw_top - self.cwt_top_offset
+            t_c, t_w, kc, kw, lc, lw = self._tensions(y_b, v_b, self._yw_top, self._vw)
+            hang_c, hang_w = self._hang(self.car_position + v_b * i * h, yw)
+            ts_c, ts_w = t_c + self._rho_g * lc / R, t_w + self._rho_g * lw / R
+            # traction: slip quasi-statically back to the Euler-Eytelwein limit
+            limit = min(ts_c, ts_w) * self._ratio
+            diff = ts_c - ts_w
+            ds = 0.0
+            if abs(diff) > limit:
+                ds = -(diff - math.copysign(limit, diff)) / (kc + kw)
+                self._s += ds
+                ts_c -= kc * ds
+                ts_w += kw * ds
+                t_c, t_w = t_c - kc * ds, t_w + kw * ds
+            self._ds = ds / h
+            tau_rope = r * (ts_w - ts_c)
+            # sheave with the brake: stick-slip friction up to its capacity
+            tau = self.torque + tau_rope
+            cap = max(self.brake_torque, 0.0)
+            stick = -(J * self._w / h + tau)
+            tau_b = stick if abs(stick) <= cap else -math.copysign(cap, self._w + h * tau / J)
+            self._w += h * (tau + tau_b) / J
+            self._theta += h * self._w
+            # motor on its mount (ropes pull the sheave down), counterweight on its ropes
+            f_noise = self._noise.at(t + i * h)[0] if self._noise.active else 0.0
+            f_m = -self.mount_stiffness * self._z - self.mount_damping * self._vz \
+                - self.motor_mass * g - ts_c - ts_w + f_noise
+            self._vz += h * f_m / self.motor_mass
+            self._z += h * self._vz
+            f_w = R * t_w - self.cwt_mass * g - hang_w + self.cwt_buffer_force
+            self._vw += h * f_w / self.cwt_mass
+            self._yw_top += h * self._vw
+        y_b = self.beam_position + v_b * dt
+        t_c, t_w, kc, kw, lc, lw = self._tensions(y_b, v_b, self._yw_top, self._vw)
+        hang_c, _ = self._hang(self.car_position + v_b * dt, self._yw_top - self.cwt_top_offset)
+        self._outputs(t_c, t_w, t_c + self._rho_g * lc / R, t_w + self._rho_g * lw / R, hang_c)
+        return True
+
+    def _outputs(self, t_c, t_w, ts_c, ts_w, hang_c):
+        R, g = self.roping, self.gravity
+        self.rope_force = R * t_c
+        self.hang_force = hang_c
+        self.sheave_speed, self.sheave_angle = self._w, self._theta
+        self.cwt_position = self._yw_top - self.cwt_top_offset
+        self.cwt_velocity = self._vw
+        self.tension_car, self.tension_cwt = ts_c, ts_w
+        self.rope_torque = self.sheave_radius * (ts_c - ts_w)
+        self.slip = self._s
+        self.mount_deflection = self._z - self._z0
+        lc, lw = self._lengths(self.beam_position, self.cwt_position)
+        kc, kw = self._k(lc), self._k(lw)
+        self.energy = (0.5 * self.sheave_inertia * self._w ** 2
+                       + 0.5 * self.motor_mass * self._vz ** 2
+                       + 0.5 * self.cwt_mass * self._vw ** 2
+                       + 0.5 * self.mount_stiffness * self._z ** 2
+                       + self.motor_mass * g * self._z + self.cwt_mass * g * self._yw_top
+                       + 0.5 * t_c ** 2 / kc + 0.5 * t_w ** 2 / kw)

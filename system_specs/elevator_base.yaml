@@ -1,0 +1,188 @@
+# The elevator of the thesis as five FMUs: the base every elevator spec extends.
+# Sources of numbers: (thesis §) where the thesis gives them, (facts) where they follow from
+# ../../shared/elevator-facts.md, (derived) computed here, (assumed) a plausible value with
+# its reason. The elevator specs override the geometry and masses.
+name: elevator_base
+description: Machine-room-less 2:1 traction elevator, gearless PMSM, as five FMUs
+
+constants:
+  gravity: 9.81
+  # geometry (heights above the lowest landing)
+  travel: 18.0                  # (thesis Table 3) Elevator 1: 18 m (+1.1 m pit)
+  overhead: 3.6                 # (assumed) sheave axis above the top landing, MRL headroom
+  sheave_height: "= travel + overhead"
+  beam_offset: 0.4              # (assumed) underslung car pulleys below the car floor
+  cwt_top_offset: 2.5           # (assumed) counterweight frame height to its pulley
+  cwt_clearance: 0.3            # (assumed) counterweight run-by with the car at the top
+  cwt_position_at_bottom: "= travel + cwt_clearance"
+  sheave_radius: 0.17           # (facts) 0.0851 m/rad of car travel = r / 2 for 2:1 roping
+  roping: 2.0                   # (facts) 2:1, pulleys under the car and on the counterweight
+  # masses
+  rated_load: 630.0             # (thesis Table 3)
+  load: 80.0                    # (thesis 4.2) nominal run: 80 kg in the car
+  sling_mass: 300.0             # (assumed) sling, pulley beam, pulleys, shoes, safety gear
+  body_mass: 420.0              # (assumed) car body and door without the floor panel
+  floor_mass: 40.0              # (assumed) the floor's centre panel
+  car_mass: "= sling_mass + body_mass + floor_mass"
+  balance: 0.3333333333333333   # (facts) (cwt - empty car) / rated load: 210 kg / 630 kg
+  cwt_mass: "= car_mass + balance * rated_load"
+  # ropes, cable, chain
+  n_ropes: 4.0                  # (thesis 4.2)
+  rope_EA: 2.6e6                # (assumed) 8 mm steel rope: 26 mm² metallic, E ≈ 100 GPa
+  rope_density: 0.23            # (assumed) 8 mm steel rope, kg/m
+  tc_density: 0.435             # (thesis 4.2) travelling cable
+  chain_density: 0.0            # (thesis 4.2) no compensation chain
+  # machine
+  sheave_inertia: 12.0          # (assumed) rotor and sheave of a gearless MRL machine
+  torque_max: 900.0             # (assumed) about 2x the largest static imbalance
+  # profile (thesis 4.2)
+  speed: 1.0
+  acceleration: 0.5
+  jerk: 0.64
+
+components:
+  controller:
+    fmu: ../fmus_src/elevator_controller.py
+    # 1 ms: a real drive controller runs at kHz; a torque demand held for 10 ms would
+    # put a line at 100 Hz, in the floor-mode band.
+    interval: 0.001
+    parameters:
+      landings: "0 3 6 9 12 15 18"    # (facts) seven landings 3 m apart
+      start_floor: 7
+      target_floor: 1
+      t_call: 0.5
+      speed: "= speed"
+      acceleration: "= acceleration"
+      jerk: "= jerk"
+      sheave_radius: "= sheave_radius"
+      roping: "= roping"
+      gravity: "= gravity"
+      car_mass: "= car_mass"
+      load: "= load"
+      cwt_mass: "= cwt_mass"
+      sheave_inertia: "= sheave_inertia"
+      n_ropes: "= n_ropes"
+      rope_density: "= rope_density"
+      sheave_height: "= sheave_height"
+      beam_offset: "= beam_offset"
+      cwt_top_offset: "= cwt_top_offset"
+      cwt_position_at_bottom: "= cwt_position_at_bottom"
+      tc_density: "= tc_density"
+      tc_fix_height: "= travel / 2"
+      tc_length: "= travel / 2 + 1.5"
+      chain_density: "= chain_density"
+      chain_length: "= travel + 2"
+      speed_bandwidth: 3.0          # (assumed) speed loop well below the 5-7 Hz rope mode
+      position_gain: 2.0            # (assumed)
+      torque_max: "= torque_max"
+  drive:
+    fmu: ../fmus_src/elevator_drive.py
+    # 1 ms exchange; inside, the current loop is sampled at 10 kHz (control_rate).
+    interval: 0.001
+    parameters:
+      pole_pairs: 20.0              # (facts) supply 37.45 Hz / rotation 1.87 Hz
+      R: 1.5                        # (assumed) EcoDisc-class stator resistance
+      Ld: 0.03                      # (assumed) surface magnets: Ld = Lq
+      Lq: 0.03
+      psi: 1.1                      # (derived) 33 N·m/A: about 17 A at the peak demand
+      U_dc: 560.0                   # (assumed) 400 V mains, rectified
+      current_bandwidth: 300.0      # (assumed)
+      control_rate: 10000.0         # (assumed) PWM-synchronous sampling
+  hoisting:
+    fmu: ../fmus_src/elevator_hoisting.py
+    # 1 ms across the rope cut: 7x below the stiffest rope-car mode's period (top: ~40 Hz
+    # beam on short ropes); internal step 0.25 ms for the short counterweight ropes.
+    interval: 0.001
+    parameters:
+      gravity: "= gravity"
+      sheave_radius: "= sheave_radius"
+      roping: "= roping"
+      sheave_inertia: "= sheave_inertia"
+      motor_mass: 250.0             # (assumed) stationary parts on the bed plate
+      mount_stiffness: 4.8e6        # (derived) with the ropes' share, the mount mode is
+                                    # 23-25 Hz along the shaft (thesis 3.2: 24.63 Hz)
+      mount_damping: 3.5e3          # (assumed) about 5 % of critical
+      n_ropes: "= n_ropes"
+      rope_EA: "= rope_EA"
+      rope_density: "= rope_density"
+      rope_beta: 1.0e-3             # (assumed) 1.5-3 % damping on the 5-8 Hz rope modes
+      hitch_stiffness: 2.0e6        # (assumed) rope fixation springs
+      sheave_height: "= sheave_height"
+      car_mass_total: "= car_mass + load"
+      cwt_mass: "= cwt_mass"
+      cwt_top_offset: "= cwt_top_offset"
+      cwt_position_at_bottom: "= cwt_position_at_bottom"
+      initial_position: "= travel"
+      beam_offset: "= beam_offset"
+      tc_density: "= tc_density"
+      tc_fix_height: "= travel / 2"
+      tc_length: "= travel / 2 + 1.5"
+      chain_density: "= chain_density"
+      chain_length: "= travel + 2"
+      traction_mu: 0.2              # (assumed) equivalent friction of an undercut groove
+      internal_step: 2.5e-4
+      noise_psd: 3.0                # (assumed) motor excitation the ideal machine lacks; with
+                                    # the car's, about 30 mg vertical p2p at constant speed
+  car:
+    fmu: ../fmus_src/elevator_car.py
+    # 1 ms; pads and the floor mode are inside, stepped exactly.
+    interval: 0.001
+    parameters:
+      gravity: "= gravity"
+      sling_mass: "= sling_mass"
+      body_mass: "= body_mass"
+      floor_mass: "= floor_mass"
+      load: "= load"
+      pad_stiffness: 4.0e6          # (assumed) car isolation near 13 Hz
+      pad_damping: 6.0e3            # (assumed) about 6 % of critical
+      floor_frequency: 87.0         # (thesis Table 4) Elevator 1
+      floor_damping_ratio: 0.03     # (assumed)
+      initial_position: "= travel"
+      beam_offset: "= beam_offset"
+      noise_psd: 1.5                # (assumed) car body excitation (thesis 3.2: white noise)
+  safety:
+    fmu: ../fmus_src/elevator_safety.py
+    # 1 ms: buffer contact (about 3-10 Hz against the car's mass) and the governor.
+    interval: 0.001
+    parameters:
+      shutdown_speed: "= 1.1 * speed"
+      trip_speed: "= 1.25 * speed"
+      gear_force: 2.0e4             # (assumed) about 0.6 g of retardation
+      brake1_torque: 350.0          # (thesis 4.3) 350 N·m per pad, two pads
+      brake2_torque: 350.0
+      brake1_delay: 0.15            # (assumed)
+      brake2_delay: 0.2             # (assumed)
+      brake_lift_delay: 0.3         # (assumed)
+      car_buffer_top: -0.35         # (assumed) run-by of the car below the lowest landing
+      cwt_buffer_top: 0.0           # (derived) run-by cwt_clearance with the car at the top
+
+connections:
+  - controller.torque_ref -> drive.torque_ref
+  - hoisting.sheave_speed -> drive.speed
+  - hoisting.sheave_speed -> controller.sheave_speed
+  - car.position -> controller.position
+  - drive.torque -> hoisting.torque
+  - car.beam_position -> hoisting.beam_position
+  - car.beam_velocity -> hoisting.beam_velocity
+  - car.position -> hoisting.car_position
+  - hoisting.rope_force -> car.rope_force
+  - hoisting.hang_force -> car.hang_force
+  - car.position -> safety.car_position
+  - car.sling_velocity -> safety.car_velocity
+  - hoisting.cwt_position -> safety.cwt_position
+  - hoisting.cwt_velocity -> safety.cwt_velocity
+  - controller.brake_lift -> safety.brake_lift
+  - safety.brake_torque -> hoisting.brake_torque
+  - safety.sto -> drive.sto
+  - safety.gear_force_out -> car.gear_force
+  - safety.car_buffer_force -> car.buffer_force
+  - safety.cwt_buffer_force -> hoisting.cwt_buffer_force
+
+experiment:
+  stop: 25.0
+  step: 0.001
+  algorithm: gauss-seidel
+  seed: 1
+  record:
+    - {variables: ["car.acc_*", "car.position", "car.velocity"], interval: 0.001}
+    - {variables: ["*"], interval: 0.01}

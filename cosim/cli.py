@@ -75,7 +75,35 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(f"{plan.spec.name}: {plan.n_ticks} steps of {exp.step:g} s ({span:g} s simulated) "
           f"in {result.wall_time:.2f} s wall, {span / result.wall_time:.1f}x real time")
     print(f"results: {result.csv} ({len(plan.columns)} columns), sidecar {result.sidecar}")
+    summary = _ride_summary(plan, result.csv)
+    if summary is not None:
+        from .ride import summary_lines
+
+        for line in summary_lines(summary):
+            print(line)
     return 0
+
+
+def _ride_summary(plan: Plan, csv: Path):
+    """The ride summary, where the system has the elevator's car (and controller) outputs."""
+    import numpy as np
+
+    from .results import read_results
+    from .ride import ride_summary
+
+    res = read_results(csv)
+    names = ("car.position", "car.velocity", "car.acc_z")
+    if not all(n in res.columns for n in names):
+        return None
+    rows = ~np.isnan(res["car.acc_z"])
+    pos = res["car.position"][rows]
+    if rows.sum() < 1000 or np.ptp(pos) < 0.1:  # not a ride: standstill or a short test
+        return None
+    landings = None
+    ctrl = plan.spec.components.get("controller")
+    if ctrl is not None and "landings" in ctrl.parameters:
+        landings = [float(x) for x in str(ctrl.parameters["landings"]).replace(",", " ").split()]
+    return ride_summary(res.time[rows], *(res[n][rows] for n in names), landings=landings)
 
 
 def cmd_info(args: argparse.Namespace) -> int:

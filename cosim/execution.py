@@ -61,6 +61,7 @@ class Simulator:
                                instanceName=name)
         stack.callback(self._free)
         self._instantiated = False
+        self.worst = 0  # worst status returned: after error only free, after fatal nothing
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
@@ -109,6 +110,7 @@ class Simulator:
         try:
             return fn(*args)
         except Exception as exc:  # fmpy raises on status > warning
+            self.worst = max(self.worst, getattr(exc, "status", 3))
             raise self.fail(time, f"{what}: {exc}") from None
 
     def set_parameters(self, values: dict[str, object], time: float) -> None:
@@ -127,6 +129,7 @@ class Simulator:
     def step(self, t: float, h: float) -> None:
         status = self._do_step(self.component, t, h, 1)
         if status > 1:
+            self.worst = max(self.worst, status)
             raise self.fail(t, f"fmi2DoStep({t:.6g}, {h:.6g}) returned "
                                f"{_STATUS[status] if status < 6 else status}")
 
@@ -136,7 +139,9 @@ class Simulator:
             if not self.plain:
                 self.in_np *= self.gain
                 self.in_np += self.offset
-            if self._set_real(self.component, self.in_vr, self.n_in, self.in_buf) > 1:
+            status = self._set_real(self.component, self.in_vr, self.n_in, self.in_buf)
+            if status > 1:
+                self.worst = max(self.worst, status)
                 raise self.fail(t, "fmi2SetReal of its inputs failed")
         for link in self.other_links:
             v = values[self._other_src[id(link)]] * link.gain + link.offset
@@ -146,9 +151,11 @@ class Simulator:
                       [int(round(v)) if link.dst_var.type == "Integer" else bool(v)])
 
     def get_outputs(self, t: float) -> None:
-        if self.n_real_out and self._get_real(self.component, self.out_vr, self.n_real_out,
-                                              self.out_ptr) > 1:
-            raise self.fail(t, "fmi2GetReal of its outputs failed")
+        if self.n_real_out:
+            status = self._get_real(self.component, self.out_vr, self.n_real_out, self.out_ptr)
+            if status > 1:
+                self.worst = max(self.worst, status)
+                raise self.fail(t, "fmi2GetReal of its outputs failed")
         for index, var in self.other_outs:
             getter = {"Integer": self.slave.getInteger, "Boolean": self.slave.getBoolean}
             self.out_ptr[index - self._out_offset] = float(
@@ -169,13 +176,17 @@ class Simulator:
         self.slave.freeFMUstate(state)
 
     def _free(self) -> None:
-        if self._instantiated:
+        """Terminate and free, as FMI allows after the worst status seen. The library stays
+        loaded: unloading pythonfmu binaries has crashed the host at exit (PythonFMU #228)."""
+        if not self._instantiated or self.worst >= 4:  # fatal: no further call is allowed
+            return
+        if self.worst < 3:
             try:
                 self.slave.terminate()
             except Exception:  # a failed FMU may refuse to terminate; it is freed all the same
                 pass
-            self.slave.freeInstance()
-            self._instantiated = False
+        self.slave.fmi2FreeInstance(self.component)
+        self._instantiated = False
 
 
 class Execution:

@@ -44,6 +44,7 @@ class elevator_car(CosimSlave):
         r("initial_displacement", "parameter", "m", 0.0, "whole car moved from equilibrium")
         r("beam_offset", "parameter", "m", 0.4, "car pulleys below the car floor")
         r("internal_step", "parameter", "s", 1e-3)
+        r("noise_dt", "parameter", "s", 1e-3, "grid of the white noise (its band: 1/(2 dt))")
         r("noise_psd", "parameter", "N2/Hz", 0.0, "white vertical force on the car body")
         self.integer("seed", "parameter", 0)
         r("rope_force", "input", "N", 0.0, "upward on the car pulleys")
@@ -92,7 +93,7 @@ class elevator_car(CosimSlave):
         self._discretise()
         ms, mb, mf = self._masses()
         self._w0 = (ms + mb + mf) * self.gravity  # static rope force minus cable weight
-        self._noise = WhiteNoise(self.seed, [self.noise_psd], self.internal_step)
+        self._noise = WhiteNoise(self.seed, [self.noise_psd], self.noise_dt)
         self._outputs(0.0, 0.0)
 
     def do_step(self, t, dt):

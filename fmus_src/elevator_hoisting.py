@@ -70,6 +70,8 @@ class elevator_hoisting(CosimSlave):
         r("car_position", "input", "m", 18.0)
         r("cwt_buffer_force", "input", "N", 0.0, "upward, from the buffer")
         r("rope_force", "output", "N", 0.0, "upward on the car pulleys")
+        r("cwt_rope_force", "output", "N", 0.0, "upward on the counterweight pulley")
+        r("cwt_hang_force", "output", "N", 0.0, "downward on the counterweight: chain")
         r("hang_force", "output", "N", 0.0, "downward on the car: cable and chain")
         r("sheave_speed", "output", "rad/s", 0.0)
         r("sheave_angle", "output", "rad", 0.0)
@@ -114,7 +116,7 @@ class elevator_hoisting(CosimSlave):
         self._yw_top = self.cwt_position + self.cwt_top_offset
         self._cc = t_c / self._k(lc) - self._z0 + R * self._y_b
         self._cw = t_w / self._k(lw) - self._z0 + R * self._yw_top
-        self._theta = self._w = self._s = self._ds = self._vw = 0.0
+        self._theta = self._w = self._s = self._vw = 0.0
         self._ratio = math.exp(self.traction_mu * self.wrap_angle) - 1.0
         self._noise = WhiteNoise(self.seed, [self.noise_psd], self.noise_dt)
         self._outputs(t_c, t_w, ts_c, ts_w, hang_c)
@@ -123,7 +125,8 @@ class elevator_hoisting(CosimSlave):
         R, r = self.roping, self.sheave_radius
         lc, lw = self._lengths(y_b, yw_top - self.cwt_top_offset)
         kc, kw = self._k(lc), self._k(lw)
-        q, dq = r * self._theta + self._s, r * self._w + self._ds
+        # slip is quasi-static: it moves the rope but adds no damping (that would feed back)
+        q, dq = r * self._theta + self._s, r * self._w
         ec = q + self._z - R * y_b + self._cc
         ew = -q + self._z - R * yw_top + self._cw
         dec = dq + self._vz - R * v_b
@@ -155,7 +158,6 @@ class elevator_hoisting(CosimSlave):
                 ts_c -= kc * ds
                 ts_w += kw * ds
                 t_c, t_w = t_c - kc * ds, t_w + kw * ds
-            self._ds = ds / h
             tau_rope = r * (ts_w - ts_c)
             # sheave with the brake: stick-slip friction up to its capacity
             tau = self.torque + tau_rope
@@ -181,7 +183,8 @@ class elevator_hoisting(CosimSlave):
 
     def _outputs(self, t_c, t_w, ts_c, ts_w, hang_c):
         R, g = self.roping, self.gravity
-        self.rope_force = R * t_c
+        self.rope_force, self.cwt_rope_force = R * t_c, R * t_w
+        self.cwt_hang_force = self._hang(self.car_position, self._yw_top - self.cwt_top_offset)[1]
         self.hang_force = hang_c
         self.sheave_speed, self.sheave_angle = self._w, self._theta
         self.cwt_position = self._yw_top - self.cwt_top_offset

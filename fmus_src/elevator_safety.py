@@ -46,6 +46,8 @@ class elevator_safety(CosimSlave):
         self.string("cwt_buffer_coefficients", "parameter", "2e5 0 5e7 0 0 0 0")
         r("car_buffer_damping", "parameter", "N.s/m", 3.0e3)
         r("cwt_buffer_damping", "parameter", "N.s/m", 3.0e3)
+        self.integer("buffer_switch", "parameter", 1,
+                     "1: buffer contact opens the safety chain; 0: not (traction tests)")
         r("car_position", "input", "m", 0.0)
         r("car_velocity", "input", "m/s", 0.0)
         r("cwt_position", "input", "m", 10.0)
@@ -86,7 +88,8 @@ class elevator_safety(CosimSlave):
                                              self.cwt_buffer_damping)
         if v > self.trip_speed and not self.tripped:
             self.tripped, self.t_trip = 1.0, t1
-        if v > self.shutdown_speed or d_car > 0 or d_cwt > 0 or self.tripped:
+        on_buffer = self.buffer_switch and (d_car > 0 or d_cwt > 0)
+        if v > self.shutdown_speed or on_buffer or self.tripped:
             self.shut_down = 1.0
         self.sto = self.shut_down
         if self.tripped and t1 - self.t_trip >= self.gear_delay:

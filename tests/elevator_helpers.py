@@ -1,0 +1,47 @@
+"""Helpers for the elevator tests: specs that extend the project's, and reading results."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from cosim import read_results, simulate
+
+SPECS = Path(__file__).resolve().parent.parent / "system_specs"
+QUIET = {"car": {"noise_psd": 0.0}, "hoisting": {"noise_psd": 0.0}}
+
+
+def run(tmp_path: Path, name: str, base: str = "elevator1.yaml", components=None,
+        constants=None, experiment=None, quiet: bool = True, record=None):
+    """Run a spec that extends `base` with the given overrides; return the results."""
+    comps: dict = {}
+    for over in ([QUIET] if quiet else []) + [components or {}]:
+        for c, params in over.items():
+            comps.setdefault(c, {"parameters": {}})["parameters"].update(params)
+    spec = {"extends": str(SPECS / base), "name": name, "components": comps}
+    if constants:
+        spec["constants"] = constants
+    exp = dict(experiment or {})
+    if record is not None:
+        exp["record"] = record
+    if exp:
+        spec["experiment"] = exp
+    path = tmp_path / f"{name}_spec.yaml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    result = simulate(path, tmp_path / f"{name}.csv")
+    return read_results(result.csv), result
+
+
+def sampled(res, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """Time and values of a column where it was sampled."""
+    v = res[name]
+    keep = ~np.isnan(v)
+    return res.time[keep], v[keep]
+
+
+def s_curve_time(distance: float, v: float, a: float, j: float) -> float:
+    """Analytic duration of a symmetric jerk-limited move that reaches v and a."""
+    assert v >= a * a / j and distance >= v * (v / a + a / j)
+    return 2 * (v / a + a / j) + (distance - v * (v / a + a / j)) / v

@@ -9,13 +9,10 @@ value array (`Execution.values`), where every component's outputs sit side by si
 from __future__ import annotations
 
 import ctypes
-import shutil
-import tempfile
 from collections import deque
 from contextlib import ExitStack
-from pathlib import Path
+from functools import partial
 
-import fmpy
 import numpy as np
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -25,6 +22,7 @@ from fmpy.fmi2 import (
 )
 
 from .graph import Plan
+from .unzip import extracted, prepare_python_host
 
 _STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
@@ -40,6 +38,17 @@ class SimulationError(RuntimeError):
                          + (f"\n  its log:{tail}" if log else ""))
 
 
+# The FMI callback structs live as long as the process: a native FMU may still call its
+# logger after fmi2FreeInstance (at process exit, say), and a collected ctypes thunk would
+# then be freed memory.
+_KEEP_ALIVE: list = []
+
+
+def _log_into(sink: deque, env, instance, status, category, message) -> None:
+    text = message.decode("utf-8", "replace") if message else ""
+    sink.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {text}")
+
+
 def _uint_array(values: list[int]):
     return (ctypes.c_uint * max(1, len(values)))(*values)
 
@@ -53,9 +62,8 @@ class Simulator:
         comp = plan.spec.components[name]
         self.name, self.info, self.log = name, info, deque(maxlen=50)
         self._out_offset = out_offset
-        self.unzip = Path(tempfile.mkdtemp(prefix=f"cosim_{name}_"))
-        stack.callback(shutil.rmtree, self.unzip, True)
-        fmpy.extract(str(info.path), str(self.unzip))
+        self.unzip = extracted(info.path, info.sha256)
+        prepare_python_host(self.unzip)
         self.slave = FMU2Slave(guid=info.md.guid, unzipDirectory=str(self.unzip),
                                modelIdentifier=info.md.coSimulation.modelIdentifier,
                                instanceName=name)
@@ -63,10 +71,14 @@ class Simulator:
         self._instantiated = False
         self.worst = 0  # worst status returned: after error only free, after fatal nothing
         self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._logger)
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(partial(_log_into, self.log))
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
         self._callbacks.freeMemory = defaultCallbacks.freeMemory
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        _KEEP_ALIVE.append(self._callbacks)
+        try:
+            self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except Exception as exc:
+            raise self.fail(0.0, f"fmi2Instantiate failed ({exc}) for {info.path}") from None
         self._instantiated = True
         f = self.slave._functions
         self._get_real, self._set_real = f["fmi2GetReal"], f["fmi2SetReal"]
@@ -99,10 +111,6 @@ class Simulator:
         self.extrapolated = [i for i, lk in enumerate(self.real_links) if lk.extrapolate]
 
     # -- FMI calls with status checks -------------------------------------------------------
-    def _logger(self, env, instance, status, category, message):
-        text = message.decode("utf-8", "replace") if message else ""
-        self.log.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {text}")
-
     def fail(self, time: float, what: str) -> SimulationError:
         return SimulationError(self.name, time, what, list(self.log))
 

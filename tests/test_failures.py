@@ -30,7 +30,6 @@ def failing_spec(fixture_fmus, t_fail=0.5):
 
 
 def test_failure_names_component_time_and_log(fixture_fmus, write_spec, tmp_path):
-    before = _leftovers()
     out = tmp_path / "r.csv"
     with pytest.raises(SimulationError) as err:
         simulate(write_spec(failing_spec(fixture_fmus)), out)
@@ -42,6 +41,19 @@ def test_failure_names_component_time_and_log(fixture_fmus, write_spec, tmp_path
     # everything up to the failure is on disk: 51 rows, t = 0 .. 0.5
     np.testing.assert_allclose(r.time, np.arange(51) * 0.01, atol=1e-12)
     np.testing.assert_allclose(r["ramp.y"][1:], r.time[1:], atol=1e-12)
+
+
+def test_failed_run_leaves_no_folders(fixture_fmus, write_spec, tmp_path):
+    """FMUs are extracted once per process; a process that ends, by a failed run too,
+    leaves no extracted folder behind."""
+    import subprocess
+    import sys
+
+    before = _leftovers()
+    proc = subprocess.run([sys.executable, "-m", "cosim.cli", "run",
+                           str(write_spec(failing_spec(fixture_fmus))), "--out",
+                           str(tmp_path / "r.csv")], capture_output=True, text=True)
+    assert proc.returncode == 1 and "component 'ramp' failed" in proc.stderr
     assert _leftovers() == before
 
 

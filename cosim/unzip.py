@@ -1,0 +1,56 @@
+"""Extracted FMUs, one folder per FMU content per process, removed when the process ends.
+
+Extracting once per process keeps repeated runs (tests, sweeps) from loading a new copy of
+each binary every time. For pythonfmu FMUs the host is this Python process: a module of the
+FMU's name that an earlier FMU left in `sys.modules` (from another folder, perhaps deleted,
+perhaps older code) would be used in place of this FMU's own; `prepare_python_host` drops
+such stale modules before the FMU is instantiated.
+"""
+
+from __future__ import annotations
+
+import atexit
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import fmpy
+
+_FOLDERS: dict[str, Path] = {}
+
+
+def extracted(fmu: Path, sha256: str) -> Path:
+    """The folder holding this FMU's content, extracted on first use in this process."""
+    folder = _FOLDERS.get(sha256)
+    if folder is None or not folder.is_dir():
+        folder = Path(tempfile.mkdtemp(prefix=f"cosim_{fmu.stem}_"))
+        fmpy.extract(str(fmu), str(folder))
+        _FOLDERS[sha256] = folder
+    return folder
+
+
+def clear() -> None:
+    """Remove every extracted folder (also done at exit)."""
+    for folder in _FOLDERS.values():
+        shutil.rmtree(folder, ignore_errors=True)
+    _FOLDERS.clear()
+
+
+atexit.register(clear)
+
+
+def prepare_python_host(folder: Path) -> None:
+    """Drop modules that would shadow this pythonfmu FMU's own script and packages."""
+    resources = (folder / "resources").resolve()
+    marker = resources / "slavemodule.txt"
+    if not marker.is_file():
+        return
+    names = {marker.read_text().strip()}
+    names |= {p.name for p in resources.iterdir() if (p / "__init__.py").is_file()}
+    names.discard("pythonfmu")  # the host's own pythonfmu serves every FMU (pinned version)
+    for key in list(sys.modules):
+        if key.split(".")[0] in names:
+            origin = getattr(sys.modules[key], "__file__", None) or ""
+            if not Path(origin).resolve().is_relative_to(resources):
+                del sys.modules[key]

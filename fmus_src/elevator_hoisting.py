@@ -135,6 +135,37 @@ class elevator_hoisting(CosimSlave):
         t_w = max(0.0, kw * ew + self.rope_beta * kw * dew)
         return t_c, t_w, kc, kw, lc, lw
 
+    def _traction(self, t_c, t_w, kc, kw, lc, lw, commit=True):
+        """Slip the rope quasi-statically back to the Euler-Eytelwein limit if beyond it
+        (commit=False: only the tensions that slip would leave, for the outputs).
+
+        Slip ds moves rope over the sheave like a sheave turn (q = r theta + s): the car side
+        tightens, t_c + kc ds, the counterweight side slackens, t_w - kw ds, neither below
+        zero (a slack side stays slack until taken up). ds is found by bisection.
+        """
+        g_c, g_w = self._rho_g * lc / self.roping, self._rho_g * lw / self.roping
+        e = 1.0 + self._ratio
+        ts_c, ts_w = t_c + g_c, t_w + g_w
+        if max(ts_c, ts_w) <= e * min(ts_c, ts_w):
+            return t_c, t_w
+        car_high = ts_c > ts_w
+        sign = -1.0 if car_high else 1.0  # the rope slides towards the heavier side
+
+        def beyond(ds):  # high side over e times the low side, after a slip ds
+            tc, tw = max(0.0, t_c + kc * ds) + g_c, max(0.0, t_w - kw * ds) + g_w
+            return tc - e * tw if car_high else tw - e * tc
+
+        lo, hi = 0.0, sign * abs(ts_c - ts_w) / (kc + kw)
+        while beyond(hi) > 0:
+            hi *= 2.0
+        for _ in range(50):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if beyond(mid) > 0 else (lo, mid)
+        ds = 0.5 * (lo + hi)
+        if commit:
+            self._s += ds
+        return max(0.0, t_c + kc * ds), max(0.0, t_w - kw * ds)
+
     def do_step(self, t, dt):
         g, R, r, J = self.gravity, self.roping, self.sheave_radius, self.sheave_inertia
         n = max(1, round(dt / self.internal_step))
@@ -147,17 +178,8 @@ class elevator_hoisting(CosimSlave):
             yw = self._yw_top - self.cwt_top_offset
             t_c, t_w, kc, kw, lc, lw = self._tensions(y_b, v_b, self._yw_top, self._vw)
             hang_c, hang_w = self._hang(self.car_position + v_b * i * h, yw)
+            t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw)
             ts_c, ts_w = t_c + self._rho_g * lc / R, t_w + self._rho_g * lw / R
-            # traction: slip quasi-statically back to the Euler-Eytelwein limit
-            limit = min(ts_c, ts_w) * self._ratio
-            diff = ts_c - ts_w
-            ds = 0.0
-            if abs(diff) > limit:
-                ds = -(diff - math.copysign(limit, diff)) / (kc + kw)
-                self._s += ds
-                ts_c -= kc * ds
-                ts_w += kw * ds
-                t_c, t_w = t_c - kc * ds, t_w + kw * ds
             tau_rope = r * (ts_w - ts_c)
             # sheave with the brake: stick-slip friction up to its capacity
             tau = self.torque + tau_rope
@@ -177,6 +199,7 @@ class elevator_hoisting(CosimSlave):
             self._yw_top += h * self._vw
         y_b = self.beam_position + v_b * dt
         t_c, t_w, kc, kw, lc, lw = self._tensions(y_b, v_b, self._yw_top, self._vw)
+        t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw, commit=False)
         hang_c, _ = self._hang(self.car_position + v_b * dt, self._yw_top - self.cwt_top_offset)
         self._outputs(t_c, t_w, t_c + self._rho_g * lc / R, t_w + self._rho_g * lw / R, hang_c)
         return True

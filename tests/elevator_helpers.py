@@ -14,12 +14,15 @@ QUIET = {"car": {"noise_psd": 0.0}, "hoisting": {"noise_psd": 0.0}}
 
 
 def run(tmp_path: Path, name: str, base: str = "elevator1.yaml", components=None,
-        constants=None, experiment=None, quiet: bool = True, record=None):
-    """Run a spec that extends `base` with the given overrides; return the results."""
+        constants=None, experiment=None, quiet: bool = True, record=None, intervals=None):
+    """Run a spec that extends `base` with parameter overrides per component (and
+    communication intervals); return the results and the run's result."""
     comps: dict = {}
     for over in ([QUIET] if quiet else []) + [components or {}]:
         for c, params in over.items():
             comps.setdefault(c, {"parameters": {}})["parameters"].update(params)
+    for c, interval in (intervals or {}).items():
+        comps.setdefault(c, {"parameters": {}})["interval"] = interval
     spec = {"extends": str(SPECS / base), "name": name, "components": comps}
     if constants:
         spec["constants"] = constants

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from elevator_helpers import run, s_curve_time, sampled
+from elevator_helpers import SPECS, run, s_curve_time, sampled
 from scipy.signal import welch
 
 from cosim.ride import ride_summary
@@ -147,3 +147,118 @@ def test_same_seed_same_bits_other_seed_same_psd(tmp_path):
     for lo, hi in ((30, 60), (130, 300)):  # off the lightly damped modes
         band = (f >= lo) & (f < hi)
         assert pa[band].mean() / pc[band].mean() == pytest.approx(1.0, abs=0.25), (lo, hi)
+
+
+def _drive_alone(tmp_path, write_spec, name, torque, speed, stop=0.05):
+    from cosim import read_results, simulate
+
+    spec = {"name": name,
+            "components": {"drive": {"fmu": str(SPECS.parent / "fmus_src" / "elevator_drive.py"),
+                                     "interval": 1e-4,
+                                     "parameters": {"torque_ref": torque, "speed": speed}}},
+            "experiment": {"stop": stop, "step": 1e-4}}
+    simulate(write_spec(spec, f"{name}_spec.yaml"), tmp_path / f"{name}.csv")
+    return read_results(tmp_path / f"{name}.csv")
+
+
+def test_drive_current_step_and_power_balance(tmp_path, write_spec):
+    """The drive alone. A torque step at standstill, small enough to stay inside the voltage
+    limit: the PI gains (Kp = L w_c, Ki = R w_c) make the current loop first order, 63.2 %
+    of the step after 1 / w_c. At 1 m/s and 300 N·m in steady state: electrical power =
+    mechanical power + copper losses."""
+    k_t = 1.5 * 20 * 1.1
+    r = _drive_alone(tmp_path, write_spec, "step", 60.0, 0.0)
+    iq_ref = 60.0 / k_t
+    tau = 1.0 / (2 * math.pi * 300.0)
+    # the controller samples at 10 kHz: the response leads the continuous one by about
+    # half a sample, so it reaches 63.2 % within one sample (0.1 ms) of 1 / w_c
+    t63 = np.interp(1 - math.exp(-1), r["drive.i_q"] / iq_ref, r.time)
+    assert abs(t63 - tau) <= 1e-4
+    assert np.interp(3 * tau, r.time, r["drive.i_q"]) / iq_ref == pytest.approx(
+        1 - math.exp(-3), abs=0.02)
+    # at speed the step first meets the voltage limit (anti-windup holds the integrators);
+    # what is left then decays with the winding's L / R = 20 ms
+    r = _drive_alone(tmp_path, write_spec, "power", 300.0, 11.76, stop=0.2)
+    assert r["drive.i_q"][-1] == pytest.approx(300.0 / k_t, rel=1e-3)
+    assert r["drive.torque"][-1] == pytest.approx(300.0, rel=1e-3)
+    p_in, p_out = r["drive.p_elec"][-1], r["drive.p_mech"][-1] + r["drive.p_cu"][-1]
+    assert p_in == pytest.approx(p_out, rel=0.01)
+    assert r["drive.p_mech"][-1] == pytest.approx(300.0 * 11.76, rel=1e-3)
+    umax = 560.0 / math.sqrt(3)
+    assert np.all(np.hypot(r["drive.u_d"], r["drive.u_q"]) <= umax * (1 + 1e-9))
+
+
+def test_governor_trips_and_safety_gear_stops_the_car(tmp_path):
+    """Full car (the heavy side) running down; the drive loses its torque at 6 s and the
+    brakes have failed: the governor trips at 1.25 m/s and the gear stops the car within
+    the distance its force allows, between the car and counterweight alone and these plus
+    the sheave's inertia (the sheave may slip in the ropes)."""
+    res, _ = run(tmp_path, "governor", constants={"load": 630.0},
+                 components={"drive": {"torque_off_at": 6.0},
+                             "safety": {"brake1_torque": 0.0, "brake2_torque": 0.0}},
+                 experiment={"stop": 8.0},
+                 record=[{"variables": ["car.sling_velocity", "car.position", "safety.*"],
+                          "interval": 0.001}])
+    t, v = res.time, res["car.sling_velocity"]
+    t_trip = res["safety.t_trip"][-1]
+    assert t_trip > 6.0
+    first_over = t[np.argmax(np.abs(v) > 1.25)]
+    assert t_trip == pytest.approx(first_over, abs=1.5e-3)
+    engage = np.argmax(res["safety.gear_force_out"] > 0)
+    assert t[engage] == pytest.approx(t_trip + 0.1, abs=1.5e-3)
+    stopped = engage + np.argmax(np.abs(v[engage:]) < 1e-3)
+    distance = res["car.position"][engage] - res["car.position"][stopped]
+    v_e = abs(v[engage])
+    net = 2.0e4 - (E1["car"] + 630.0 - E1["cwt"]) * G
+    m_lo = E1["car"] + 630.0 + E1["cwt"]
+    m_hi = m_lo + 12.0 / (E1["r"] / E1["R"]) ** 2
+    assert 0.5 * m_lo * v_e ** 2 / net * 0.95 <= distance <= 0.5 * m_hi * v_e ** 2 / net
+    assert abs(v[-1]) < 1e-3 and res["safety.sto"][-1] == 1.0
+
+
+def test_rope_slips_when_the_counterweight_is_on_its_buffer(tmp_path):
+    """Drive the car past the top: once the counterweight sits on its buffer the tension
+    ratio reaches e^(mu alpha) and the rope slips instead of lifting the car."""
+    res, _ = run(tmp_path, "traction",
+                 components={"controller": {"landings": "0 3 6 9 12 15 18 18.6",
+                                            "start_floor": 7, "target_floor": 8},
+                             "safety": {"buffer_switch": 0}},
+                 experiment={"stop": 5.0},
+                 record=[{"variables": ["car.position", "hoisting.*",
+                                        "safety.cwt_buffer_force"], "interval": 0.001}])
+    slip, ratio = res["hoisting.slip"], res["hoisting.tension_car"] / res["hoisting.tension_cwt"]
+    contact = np.argmax(res["safety.cwt_buffer_force"] > 0)
+    limit = math.exp(0.2 * math.pi)
+    assert np.all(slip[:contact] == 0.0) and np.all(ratio[:contact] < limit)
+    slipping = np.abs(np.diff(slip, prepend=0.0)) > 1e-7
+    assert slipping.sum() > 500 and abs(slip[-1]) > 1.0
+    np.testing.assert_allclose(ratio[slipping], limit, rtol=1e-6)
+    assert res["car.position"].max() < 18.4  # not lifted to the 18.6 m it was sent to
+
+
+def test_halved_mechanics_interval_and_no_controller_line(tmp_path):
+    """Halving the car's and the hoisting's interval changes the nominal vertical max
+    peak-to-peak by under 10 %; the 1 ms controller leaves no line at 1 kHz."""
+    from cosim.ride import lowpass, peak_to_peak
+
+    p2p = {}
+    for name, step in (("1ms", 1e-3), ("half", 5e-4)):
+        # car and hoisting at the new base step; controller, drive and safety keep 1 ms
+        res, _ = run(tmp_path, f"interval_{name}", quiet=False,
+                     components={"car": {"internal_step": step}},
+                     intervals={"car": step, "hoisting": step},
+                     experiment={"stop": 10.0, "step": step},
+                     record=[{"variables": ["car.acc_z"], "interval": step}])
+        assert all(res.meta["intervals"][c] == 1e-3 for c in ("controller", "drive", "safety"))
+        assert res.meta["intervals"]["car"] == res.meta["intervals"]["hoisting"] == step
+        t, a = sampled(res, "car.acc_z")
+        win = (t > 4) & (t < 10)
+        p2p[name] = peak_to_peak(t[win], lowpass(a, 1 / step, 80.0)[win]).max
+        if name == "half":
+            f, p = welch(a[win], fs=1 / step, nperseg=4096)
+            near = (f > 990) & (f < 1010)
+            around = ((f > 900) & (f < 980)) | ((f > 1020) & (f < 1100))
+            assert p[near].max() < 3 * np.median(p[around])
+    print(f"vertical max p2p: {p2p['1ms'] / 9.80665e-3:.2f} mg at 1 ms, "
+          f"{p2p['half'] / 9.80665e-3:.2f} mg at 0.5 ms")
+    assert p2p["half"] == pytest.approx(p2p["1ms"], rel=0.10)

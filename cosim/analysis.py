@@ -189,6 +189,19 @@ def expected_lines(spec, speed: float) -> dict[str, float]:
     return lines
 
 
+def _refine(f: np.ndarray, amp: np.ndarray, f0: float, width: float) -> float:
+    """A Welch peak located on the window's full-resolution FFT (parabolic interpolation)."""
+    m = np.flatnonzero(np.abs(f - f0) <= width)
+    if m.size < 3:
+        return float(f0)
+    i = m[np.argmax(amp[m])]
+    if 0 < i < len(amp) - 1:
+        a, b, c = np.log(amp[i - 1:i + 2] + 1e-300)
+        shift = 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c != 0 else 0.0
+        return float(f[i] + shift * (f[1] - f[0]))
+    return float(f[i])
+
+
 def spectra(ride: Ride, window: tuple[float, float], lines: dict[str, float]) -> dict:
     """Welch PSD and FFT per axis over a window, with picked peaks and matched lines."""
     t, fs = ride.t, ride.fs
@@ -204,7 +217,9 @@ def spectra(ride: Ride, window: tuple[float, float], lines: dict[str, float]) ->
         f_fft = np.fft.rfftfreq(len(x), 1 / fs)
         idx, _ = find_peaks(p, prominence=np.max(p) * 1e-3)
         top = idx[np.argsort(p[idx])[::-1][:12]]
-        peaks = [{"frequency_hz": float(f[i]), "psd_m2_s4_hz": float(p[i])} for i in sorted(top)]
+        df = f[1] - f[0]
+        peaks = [{"frequency_hz": _refine(f_fft, spec_fft, f[i], df), "psd_m2_s4_hz": float(p[i])}
+                 for i in sorted(top)]
         for pk in peaks:
             near = [(abs(pk["frequency_hz"] - fl), name) for name, fl in lines.items()
                     if abs(pk["frequency_hz"] - fl) <= max(1.0, 0.03 * fl)]

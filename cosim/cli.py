@@ -135,6 +135,22 @@ def cmd_graph(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from .report import run_analysis, table
+
+    if len(args.inputs) > 2:
+        print("error: analyze takes one ride, or two to compare", file=sys.stderr)
+        return 2
+    metrics = run_analysis([Path(p) for p in args.inputs], Path(args.out),
+                           Path(args.spec) if args.spec else None, not args.no_figures)
+    for label, m in metrics["inputs"].items():
+        for line in table(label, m):
+            print(line)
+    print(f"wrote {Path(args.out) / 'metrics.json'}" + ("" if args.no_figures else
+                                                        " and figures"))
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -158,6 +174,14 @@ def parser() -> argparse.ArgumentParser:
     i = sub.add_parser("info", help="variables of an FMU, or the plan of a spec")
     i.add_argument("target")
     i.set_defaults(fn=cmd_info)
+    a = sub.add_parser("analyze", help="ride quality of a results file or a measured ride "
+                                       "(two: compared)")
+    a.add_argument("inputs", nargs="+")
+    a.add_argument("--spec", default=None, help="the system spec, for expected lines and "
+                                                "landings")
+    a.add_argument("--out", required=True, help="output folder")
+    a.add_argument("--no-figures", action="store_true")
+    a.set_defaults(fn=cmd_analyze)
     g = sub.add_parser("graph", help="draw the connection graph (.png or .dot)")
     g.add_argument("spec")
     g.add_argument("--out", required=True)

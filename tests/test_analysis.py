@@ -1,0 +1,198 @@
+"""Ride-quality analysis against known answers (issue: ride analysis)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.signal import butter, sosfreqz
+
+from cosim.analysis import analyze, kinematics, spectra
+from cosim.recording import RecordingError, Ride, read_ride
+from cosim.ride import peak_to_peak
+from cosim.weighting import analog_response, sos
+
+REAL = Path(__file__).resolve().parents[2] / "shared" / "real-rides"  # shared/ beside the clone
+assert REAL.is_dir(), f"the real recordings are expected in {REAL}"
+
+
+def test_sine_gives_twice_its_amplitude():
+    t = np.arange(0, 5, 1e-3)
+    pp = peak_to_peak(t, 0.3 * np.sin(2 * np.pi * 7.0 * t) + 0.05)
+    assert pp.max == pytest.approx(0.6, rel=1e-4)
+    assert pp.a95 == pytest.approx(0.6, rel=1e-4)
+
+
+def test_planted_half_cycle_pair_and_a95():
+    t = np.arange(0, 10, 1e-3)
+    x = 0.1 * np.sin(2 * np.pi * 5 * t)
+    cyc = (t >= 6.0) & (t < 6.2)  # one 5 Hz cycle made 3x larger: its two half-cycles
+    x[cyc] *= 3.0
+    pp = peak_to_peak(t, x)
+    assert pp.max == pytest.approx(0.6, rel=1e-3)
+    assert pp.time == pytest.approx(6.05, abs=2e-3)
+    # A95: 45 cycles of amplitude 1 then 5 of amplitude 2; adjacent half-cycle pairs are
+    # 88 x 2.0, one 3.0 where they meet, and 9 x 4.0: the 95th percentile of those
+    amps = np.r_[np.ones(45), 2 * np.ones(5)]
+    one = np.sin(np.linspace(0, 2 * np.pi, 200, endpoint=False) + np.pi / 400)
+    sig = np.concatenate([a * one for a in amps])
+    res = peak_to_peak(np.arange(len(sig)) * 1e-3, sig)
+    pairs = np.r_[np.full(89, 2.0), [3.0], np.full(9, 4.0)]
+    assert res.count == len(pairs)
+    assert res.max == pytest.approx(4.0, rel=1e-3)
+    assert res.a95 == pytest.approx(np.percentile(pairs, 95), rel=1e-3)
+
+
+@pytest.mark.parametrize("fs", [1000.0, 250.0])
+def test_filters_against_their_definitions(fs):
+    # Butterworth 4th order: -3.01 dB at the corner, and the zero-phase pass squares it
+    for fc in (12.0, 80.0):
+        if fc >= 0.45 * fs:
+            continue
+        _, h = sosfreqz(butter(4, fc, fs=fs, output="sos"), worN=[fc, fc / 4], fs=fs)
+        assert 20 * np.log10(abs(h[0])) == pytest.approx(-3.0103, abs=0.01)
+        assert abs(h[1]) == pytest.approx(1.0, abs=1e-4)
+    # ISO 2631-1 weightings: against the analogue definition, and the standard's
+    # tabulated factors (Table 3) at band centres
+    table = {"Wk": {1.0: 0.482, 2.0: 0.531, 4.0: 0.967, 8.0: 1.036, 16.0: 0.768, 31.5: 0.405},
+             "Wd": {1.0: 1.011, 2.0: 0.890, 4.0: 0.512, 8.0: 0.253, 16.0: 0.125, 31.5: 0.0631}}
+    for name, rows in table.items():
+        f = np.array(sorted(rows))
+        _, h = sosfreqz(sos(name, fs), worN=f, fs=fs)
+        ana = analog_response(name, f)
+        np.testing.assert_allclose(ana, [rows[x] for x in f], rtol=0.01)
+        band = f <= fs / 10
+        np.testing.assert_allclose(np.abs(h)[band], ana[band], rtol=0.02)
+
+
+def test_spectral_line_within_a_tenth_of_a_hertz():
+    fs = 1000.0
+    t = np.arange(0, 20, 1 / fs)
+    rng = np.random.default_rng(3)
+    z = 0.02 * np.sin(2 * np.pi * 37.45 * t) + 0.005 * rng.standard_normal(len(t))
+    ride = Ride(t, {"acc_x": 0 * t, "acc_y": 0 * t, "acc_z": z}, "none", "synthetic")
+    sp = spectra(ride, (0.0, 20.0), {"supply (p x rotation)": 37.45})
+    peak = max(sp["axes"]["acc_z"]["peaks"], key=lambda p: p["psd_m2_s4_hz"])
+    assert peak["frequency_hz"] == pytest.approx(37.45, abs=0.1)
+    assert peak["line"] == "supply (p x rotation)"
+
+
+def _s_curve_ride(noise=0.01, seed=0, fs=200.0):
+    """Acceleration of an analytic S-curve (v 1.6 m/s, a 0.8 m/s², j 1.0 m/s³, 30 m up),
+    2 s of standstill either side, with white noise."""
+    v, a, j, d = 1.6, 0.8, 1.0, 30.0
+    tj, ta = a / j, v / a - a / j
+    tc = (d - v * (v / a + a / j)) / v
+    times = [tj, ta, tj, tc, tj, ta, tj]
+    jerks = [j, 0, -j, 0, -j, 0, j]
+    edges = 2.0 + np.cumsum([0.0, *times])
+    t = np.arange(0, edges[-1] + 2.0, 1 / fs)
+    acc = np.zeros_like(t)
+    for k0, k1, jk in zip(edges[:-1], edges[1:], jerks):  # exact integral of the jerk
+        acc += jk * (np.clip(t, k0, k1) - k0)
+    z = acc + noise * np.random.default_rng(seed).standard_normal(len(t))
+    ride = Ride(t, {"acc_x": 0 * t, "acc_y": 0 * t, "acc_z": z}, "up", "synthetic")
+    return ride, edges, (v, a, j, d)
+
+
+def test_analytic_s_curve_gives_back_its_kinematics():
+    ride, edges, (v, a, j, d) = _s_curve_ride()
+    kin = kinematics(ride)
+    f = kin["figures"]
+    assert f["max_speed_m_s"] == pytest.approx(v, rel=0.02)
+    assert f["max_acceleration_m_s2"] == pytest.approx(a, rel=0.02)
+    assert f["max_deceleration_m_s2"] == pytest.approx(a, rel=0.02)
+    assert f["max_jerk_m_s3"] == pytest.approx(j, rel=0.02)
+    assert f["travel_m"] == pytest.approx(d, rel=0.02)
+    ph = kin["phases"]
+    expected = {"jerk_in": (edges[0], edges[1]), "constant_acceleration": (edges[1], edges[2]),
+                "jerk_out": (edges[2], edges[3]), "constant_speed": (edges[3], edges[4]),
+                "deceleration": (edges[4], edges[7])}
+    for name, (lo, hi) in expected.items():
+        assert ph[name][0] == pytest.approx(lo, abs=0.1), name
+        assert ph[name][1] == pytest.approx(hi, abs=0.1), name
+
+
+def test_furnas_up_and_down_agree():
+    up, down = read_ride(REAL / "furnas_up.csv"), read_ride(REAL / "furnas_down.csv")
+    assert (up.direction, down.direction) == ("up", "down")
+    ku, kd = kinematics(up)["figures"], kinematics(down)["figures"]
+    assert ku["travel_m"] == pytest.approx(kd["travel_m"], rel=0.05)
+    for k in (ku, kd):
+        assert 38 < k["travel_m"] < 44 and 1.6 < k["max_speed_m_s"] < 1.9
+    for ride in (up, down):
+        ph = kinematics(ride)["phases"]
+        assert {"jerk_in", "constant_speed", "deceleration"} <= set(ph)
+        assert ph["constant_speed"][1] - ph["constant_speed"][0] > 15
+
+
+def test_jentower_is_read_with_honest_warnings(tmp_path):
+    ride = read_ride(REAL / "jentower_up.csv")
+    text = " ".join(ride.warnings)
+    assert "gaps" in text and "turned during the ride" in text
+    assert abs(ride.fs - 50.0) < 1.0
+    m = analyze(ride)
+    json.dumps(m)  # every figure is plain data
+
+
+def _write(tmp_path, csv: str, sidecar: str | None = None, name: str = "ride") -> Path:
+    p = tmp_path / f"{name}.csv"
+    p.write_text(csv)
+    if sidecar is not None:
+        (tmp_path / f"{name}.yaml").write_text(sidecar)
+    return p
+
+
+@pytest.mark.parametrize("csv, sidecar, expected", [
+    ("t,acc_x,acc_y,acc_z\n0,0,0,0\n1,0,0,0\n", None, "no time column"),
+    ("time,acc_x,acc_y\n0,0,0\n1,0,0\n", None, "no acc_z column"),
+    ("time,acc_x,acc_y,acc_z\n0,0,0,0\n0,0,0,0\n", None, "time must increase strictly"),
+    ("time,acc_x,acc_y,acc_z\n0,0,0,0\n1,0,0,0\n", "units: {acc_z: furlong}\n",
+     "units.acc_z: 'furlong'"),
+    ("", None, "empty file"),
+    ("time,acc_x,acc_y,acc_z\n0,0,0,0\n1,0,0,0\n", "columns: {acc_z: 'Accel Z'}\n",
+     "columns.acc_z: 'Accel Z' is not a column"),
+])
+def test_bad_recordings(tmp_path, csv, sidecar, expected):
+    with pytest.raises(RecordingError, match=expected.replace("(", r"\(").replace(")", r"\)")):
+        read_ride(_write(tmp_path, csv, sidecar))
+
+
+def test_eva_export_and_units(tmp_path):
+    fs = 100.0
+    t = np.arange(0, 12, 1 / fs)
+    ramp = np.clip(np.minimum(t - 2, 10 - t), 0, 1)  # up run: +mg first
+    z_mg = 50 * np.sign(np.sin(np.pi * (t - 2) / 8)) * (ramp > 0) * 0 + 40 * (
+        (t > 2) & (t < 4)) - 40 * ((t > 8) & (t < 10))
+    lines = ["EVIMP1", "100"] + [f"0 0 {z:.3f} 45" for z in z_mg]
+    p = tmp_path / "eva.txt"
+    p.write_text("\n".join(lines) + "\n")
+    ride = read_ride(p)
+    assert ride.direction == "up"
+    assert ride["acc_z"].max() == pytest.approx(40 * 9.80665e-3, rel=1e-6)
+    csv = "Time (ms),z (mg)\n" + "".join(f"{1000 * a:.1f},0,0,{b}\n" for a, b in
+                                       zip(t[:50], z_mg[:50]))
+    csv = csv.replace("Time (ms),z (mg)", "Time (ms),X,Y,z (mg)")
+    side = ("run: {direction: up}\nsensor: {gravity_included: false}\n"
+            "columns: {time: 'Time (ms)', acc_x: X, acc_y: Y, acc_z: 'z (mg)'}\n"
+            "units: {time: ms, acc_z: mg}\n")
+    ride = read_ride(_write(tmp_path, csv, side, "phone"))
+    assert ride.t[1] == pytest.approx(0.01) and ride.direction == "up"
+
+
+def test_cli_analyze_writes_metrics_and_figures(tmp_path, capsys):
+    from cosim.cli import main
+
+    code = main(["analyze", str(REAL / "furnas_up.csv"), str(REAL / "furnas_down.csv"),
+                 "--out", str(tmp_path / "an")])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "max p2p [mg], thesis filter" in out and "iso18738" in out
+    metrics = json.loads((tmp_path / "an" / "metrics.json").read_text())
+    assert set(metrics["inputs"]) == {"furnas_up", "furnas_down"} and "difference" in metrics
+    for png in ("time_signals.png", "spectra.png", "spectrogram_furnas_up.png"):
+        assert (tmp_path / "an" / png).read_bytes()[:4] == b"\x89PNG"
+    assert math.isfinite(metrics["inputs"]["furnas_up"]["kinematics"]["travel_m"])

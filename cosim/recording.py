@@ -196,6 +196,10 @@ def _finish(t, data, direction, gravity, source, meta, warnings, where) -> Ride:
 def _read_measured(path: Path, side: dict) -> Ride:
     where = str(path)
     header, rows = _read_csv(path)
+    side = dict(side)
+    warnings: list[str] = []
+    if not side.get("columns"):
+        side = _phyphox_sidecar(header, side, where, warnings)
     columns = side.get("columns") or {}
     units = side.get("units") or {}
     for ours, theirs in columns.items():
@@ -219,7 +223,6 @@ def _read_measured(path: Path, side: dict) -> Ride:
                                  f"channel (valid: {', '.join(SI)})")
     run = side.get("run") or {}
     sensor = side.get("sensor") or {}
-    warnings: list[str] = []
     if "direction" not in run:
         warnings.append(f"{where}: run.direction not given: taken from the signal")
     if "gravity_included" not in sensor:
@@ -236,6 +239,24 @@ def _read_measured(path: Path, side: dict) -> Ride:
     if "direction" not in run:
         ride.direction = _direction_from_signal(ride)
     return ride
+
+
+_PHYPHOX = {"Linear Acceleration": False, "Acceleration": True}  # name -> gravity included
+
+
+def _phyphox_sidecar(header: list[str], side: dict, where: str, warnings: list[str]) -> dict:
+    """Map a phyphox export's columns when no sidecar does ("Acceleration with/without g")."""
+    if "Time (s)" not in header:
+        return side
+    for name, gravity in _PHYPHOX.items():
+        cols = {f"acc_{a}": f"{name} {a} (m/s^2)" for a in "xyz"}
+        if all(c in header for c in cols.values()):
+            warnings.append(f"{where}: read as a phyphox export ({name.lower()}, no sidecar): "
+                            "phone axes, not the car's")
+            sensor = dict(side.get("sensor") or {})
+            sensor.setdefault("gravity_included", gravity)
+            return {**side, "columns": {"time": "Time (s)", **cols}, "sensor": sensor}
+    return side
 
 
 def _read_ours(path: Path, side: dict) -> Ride:
@@ -274,8 +295,7 @@ def _read_eva(path: Path) -> Ride:
     t = np.arange(len(a)) / rate
     data = {"acc_x": a[:, 0], "acc_y": a[:, 1], "acc_z": a[:, 2]}
     ride = _finish(t, data, "none", False, "measured (EVA)", {"rate_hz": rate}, [], str(path))
-    first = ride["acc_z"][np.argmax(np.abs(ride["acc_z"]) > 0.05)]
-    ride.direction = "up" if first > 0 else "down"
+    ride.direction = _direction_from_signal(ride)
     return ride
 
 
@@ -283,8 +303,11 @@ def _direction_from_signal(ride: Ride) -> str:
     if ride.has("position"):
         d = ride["position"][-1] - ride["position"][0]
         return "none" if abs(d) < 0.05 else ("up" if d > 0 else "down")
-    a = ride["acc_z"]
-    big = np.flatnonzero(np.abs(a) > 0.05)
-    if not big.size:
+    from .ride import lowpass  # a ride starts by accelerating: its first strong excursion
+
+    a = lowpass(ride["acc_z"], ride.fs, min(2.0, 0.4 * ride.fs))
+    peak = np.max(np.abs(a))
+    if peak < 0.05:
         return "none"
-    return "up" if a[big[0]] > 0 else "down"
+    first = np.flatnonzero(np.abs(a) > 0.3 * peak)[0]
+    return "up" if a[first] > 0 else "down"

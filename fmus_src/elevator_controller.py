@@ -21,24 +21,43 @@ from elevator_fmu_kit import CosimSlave
 IDLE, LIFT, MOVE, LEVEL, DROP, DONE = range(6)
 
 
-def s_curve(distance: float, v: float, a: float, j: float) -> list[tuple[float, float]]:
-    """Phases (duration, jerk) of a symmetric jerk-limited profile over |distance|."""
+def _phases(v: float, a: float, j: float, jf: float) -> list[tuple[float, float]]:
+    """Phases (duration, jerk) of an up move reaching v, with the final jerk jf; a is lowered
+    where v is too small to reach it with the jerks available."""
+    a = min(a, math.sqrt(v * j), math.sqrt(2 * v / (1 / j + 1 / jf)))
+    ta = max(v / a - a / j, 0.0)  # accelerating: jerk-in j, constant a, jerk-out j
+    td = max((v - a * a / (2 * j) - a * a / (2 * jf)) / a, 0.0)  # decelerating: j, a, jf
+    return [(a / j, j), (ta, 0.0), (a / j, -j), (0.0, 0.0), (a / j, -j), (td, 0.0),
+            (a / jf, jf)]
+
+
+def _distance(phases: list[tuple[float, float]]) -> float:
+    return sample(phases, sum(d for d, _ in phases))[0]
+
+
+def s_curve(distance: float, v: float, a: float, j: float, final_jerk_distance: float = 0.0
+            ) -> list[tuple[float, float]]:
+    """Phases (duration, jerk) of a jerk-limited move over `distance` (signed).
+
+    The final jerk (the rounding into the landing) is j, or, with a final_jerk_distance d_f,
+    jf = sqrt(a^3 / (6 d_f)): the distance covered while the deceleration ramps to zero.
+    Where the distance is too short for the speed, the speed is lowered (bisection).
+    """
     d = abs(distance)
     if d <= 0.0:
         return []
-    if v < a * a / j:  # the acceleration limit is never reached at this speed
-        a = math.sqrt(v * j)
-    if v * (v / a + a / j) > d:  # the speed is not reached: lower it
-        t = a / j
-        v = a / 2 * (-t + math.sqrt(t * t + 4 * d / a))
-        if v < a * a / j:
-            a = (d * j * j / 2) ** (1 / 3)
-            v = a * a / j
-    tj, ta = a / j, max(v / a - a / j, 0.0)
-    tc = max((d - v * (v / a + a / j)) / v, 0.0)
+    jf = math.sqrt(a ** 3 / (6 * final_jerk_distance)) if final_jerk_distance > 0 else j
+    ph = _phases(v, a, j, jf)
+    if _distance(ph) > d:
+        lo, hi = 0.0, v
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if _distance(_phases(mid, a, j, jf)) <= d else (lo, mid)
+        ph = _phases(lo, a, j, jf)
+    vmax = sample(ph, sum(t for t, _ in ph[:3]))[1]
+    ph[3] = ((d - _distance(ph)) / vmax, 0.0)  # cruise for the rest
     s = 1.0 if distance > 0 else -1.0
-    return [(tj, s * j), (ta, 0.0), (tj, -s * j), (tc, 0.0), (tj, -s * j), (ta, 0.0),
-            (tj, s * j)]
+    return [(t, s * jk) for t, jk in ph]
 
 
 def sample(phases: list[tuple[float, float]], t: float) -> tuple[float, float, float]:
@@ -68,6 +87,8 @@ class elevator_controller(CosimSlave):
         r("speed", "parameter", "m/s", 1.0)
         r("acceleration", "parameter", "m/s2", 0.5)
         r("jerk", "parameter", "m/s3", 0.64)
+        r("final_jerk_distance", "parameter", "m", 0.0,
+          "distance of the final jerk phase into the landing (0: the nominal jerk)")
         r("sheave_radius", "parameter", "m", 0.17)
         r("roping", "parameter", "1", 2.0)
         r("gravity", "parameter", "m/s2", 9.81)
@@ -115,7 +136,8 @@ class elevator_controller(CosimSlave):
         self._G = self.sheave_radius / self.roping
         self._x0 = self._floors[self.start_floor - 1]
         self._x1 = self._floors[self.target_floor - 1]
-        self._phases = s_curve(self._x1 - self._x0, self.speed, self.acceleration, self.jerk)
+        self._phases = s_curve(self._x1 - self._x0, self.speed, self.acceleration, self.jerk,
+                               self.final_jerk_distance)
         self.profile_time = sum(d for d, _ in self._phases)
         m_lin = self.car_mass + self.load + self.cwt_mass + 2 * self.roping * self.n_ropes \
             * self.rope_density * self.sheave_height

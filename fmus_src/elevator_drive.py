@@ -29,6 +29,7 @@ class elevator_drive(CosimSlave):
         r("Ld", "parameter", "H", 0.03)
         r("Lq", "parameter", "H", 0.03)
         r("psi", "parameter", "Wb", 1.1, "permanent-magnet flux linkage")
+        r("slots", "parameter", "1", 36.0, "stator slots (the slot line: slots x rotation)")
         r("U_dc", "parameter", "V", 560.0)
         r("current_bandwidth", "parameter", "Hz", 300.0)
         r("control_rate", "parameter", "Hz", 10000.0)

@@ -34,6 +34,13 @@ constants:
   chain_density: 0.0            # (thesis 4.2) no compensation chain
   # machine
   sheave_inertia: 12.0          # (assumed) rotor and sheave of a gearless MRL machine
+  # motor version 1 (0.63 and 1 m/s) or 2 (1.6 and 1.75 m/s): the same masses, inertias and
+  # mount (thesis 4.2.3), a winding for the higher speed: back-EMF at 1.75 m/s within the
+  # inverter's 323 V, so a lower flux linkage, resistance and inductance (assumed)
+  motor_version: 1
+  psi: "= 1.1 - 0.45 * (motor_version - 1)"        # Wb: 1.1 (v1), 0.65 (v2)
+  R_s: "= 1.5 - 0.95 * (motor_version - 1)"        # Ohm: 1.5 (v1), 0.55 (v2)
+  L_s: "= 0.03 - 0.0195 * (motor_version - 1)"     # H: 0.03 (v1), 0.0105 (v2)
   torque_max: 900.0             # (assumed) about 2x the largest static imbalance
   # profile (thesis 4.2)
   speed: 1.0
@@ -54,6 +61,7 @@ components:
       speed: "= speed"
       acceleration: "= acceleration"
       jerk: "= jerk"
+      final_jerk_distance: 0.0      # (thesis 3.2 names it, gives none) 0: the nominal jerk
       sheave_radius: "= sheave_radius"
       roping: "= roping"
       gravity: "= gravity"
@@ -81,10 +89,11 @@ components:
     interval: 0.001
     parameters:
       pole_pairs: 20.0              # (facts) supply 37.45 Hz / rotation 1.87 Hz
-      R: 1.5                        # (assumed) EcoDisc-class stator resistance
-      Ld: 0.03                      # (assumed) surface magnets: Ld = Lq
-      Lq: 0.03
-      psi: 1.1                      # (derived) 33 N·m/A: about 17 A at the peak demand
+      R: "= R_s"                    # (assumed) EcoDisc-class stator resistance
+      Ld: "= L_s"                   # (assumed) surface magnets: Ld = Lq
+      Lq: "= L_s"
+      psi: "= psi"                  # (derived) v1: 33 N·m/A, about 17 A at the peak demand
+      slots: 36.0                   # (facts) slot line 67.4 Hz / 1.87 Hz rotation
       U_dc: 560.0                   # (assumed) 400 V mains, rectified
       current_bandwidth: 300.0      # (assumed)
       control_rate: 10000.0         # (assumed) PWM-synchronous sampling

@@ -196,3 +196,14 @@ def test_cli_analyze_writes_metrics_and_figures(tmp_path, capsys):
     for png in ("time_signals.png", "spectra.png", "spectrogram_furnas_up.png"):
         assert (tmp_path / "an" / png).read_bytes()[:4] == b"\x89PNG"
     assert math.isfinite(metrics["inputs"]["furnas_up"]["kinematics"]["travel_m"])
+
+
+def test_phyphox_export_without_sidecar(tmp_path):
+    import shutil
+
+    shutil.copy(REAL / "furnas_down.csv", tmp_path / "phone.csv")
+    ride = read_ride(tmp_path / "phone.csv")
+    assert ride.direction == "down"
+    assert any("phyphox" in w for w in ride.warnings)
+    assert kinematics(ride)["figures"]["travel_m"] == pytest.approx(
+        kinematics(read_ride(REAL / "furnas_down.csv"))["figures"]["travel_m"], rel=1e-9)

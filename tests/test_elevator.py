@@ -262,3 +262,60 @@ def test_halved_mechanics_interval_and_no_controller_line(tmp_path):
     print(f"vertical max p2p: {p2p['1ms'] / 9.80665e-3:.2f} mg at 1 ms, "
           f"{p2p['half'] / 9.80665e-3:.2f} mg at 0.5 ms")
     assert p2p["half"] == pytest.approx(p2p["1ms"], rel=0.10)
+
+
+def _controller_module():
+    import importlib.util
+
+    path = SPECS.parent / "fmus_src" / "elevator_controller.py"
+    spec = importlib.util.spec_from_file_location("controller_profile_under_test", path)
+    module = importlib.util.module_from_spec(spec)
+    import sys
+
+    sys.path.insert(0, str(path.parent))
+    try:
+        spec.loader.exec_module(module)
+    finally:
+        sys.path.remove(str(path.parent))
+    return module
+
+
+@pytest.mark.parametrize("distance, final", [(18.0, 0.0), (18.0, 0.02), (3.0, 0.0),
+                                             (0.5, 0.0), (-13.26, 0.03)])
+def test_s_curve_profile_analytic(distance, final):
+    """The controller's profile: it covers the distance and ends at rest; speed, acceleration
+    and jerk stay within their limits; the final jerk phase covers the final-jerk distance
+    with jf = sqrt(a^3 / (6 d_f))."""
+    ctl = _controller_module()
+    v, a, j = 1.0, 0.5, 0.64
+    ph = ctl.s_curve(distance, v, a, j, final)
+    total = sum(d for d, _ in ph)
+    x, vel, acc = ctl.sample(ph, total)
+    assert x == pytest.approx(distance, abs=1e-9) and abs(vel) < 1e-9 and abs(acc) < 1e-9
+    ts = np.linspace(0, total, 2001)
+    vs = np.array([ctl.sample(ph, t)[1] for t in ts])
+    assert np.max(np.abs(vs)) <= v + 1e-9
+    assert max(abs(jk) for _, jk in ph[:-1]) == pytest.approx(j)
+    if final > 0:
+        jf = math.sqrt(a ** 3 / (6 * final))
+        assert abs(ph[-1][1]) == pytest.approx(jf)
+        x_before = ctl.sample(ph, total - ph[-1][0])[0]
+        assert abs(distance - x_before) == pytest.approx(final, rel=1e-9)
+    if abs(distance) >= 18.0 and final == 0.0:
+        assert total == pytest.approx(s_curve_time(abs(distance), v, a, j), rel=1e-12)
+
+
+def test_motor_version_2_for_the_high_speeds(tmp_path):
+    """1.75 m/s (thesis 4.2.3): motor version 2 runs it and levels; version 1 meets its
+    inverter's voltage limit (back-EMF of 1.1 Wb at 20.6 rad/s) and cannot."""
+    fast = {"speed": 1.75}
+    v2, _ = run(tmp_path, "motor_v2", constants={**fast, "motor_version": 2},
+                experiment={"stop": 17.0})
+    t, acc = sampled(v2, "car.acc_z")
+    s = ride_summary(t, sampled(v2, "car.position")[1], sampled(v2, "car.velocity")[1], acc)
+    assert s.max_speed == pytest.approx(1.75, rel=0.03)
+    assert abs(sampled(v2, "car.position")[1][-1]) < 0.003
+    v1, _ = run(tmp_path, "motor_v1_fast", constants=fast, experiment={"stop": 8.0})
+    assert np.max(np.abs(sampled(v1, "car.velocity")[1])) < 1.5
+    u = np.hypot(sampled(v1, "drive.u_d")[1], sampled(v1, "drive.u_q")[1])
+    assert u.max() == pytest.approx(560 / math.sqrt(3), rel=1e-6)

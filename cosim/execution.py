@@ -83,17 +83,26 @@ class Simulator:
         f = self.slave._functions
         self._get_real, self._set_real = f["fmi2GetReal"], f["fmi2SetReal"]
         self._do_step, self.component = f["fmi2DoStep"], self.slave.component
-        # outputs (Real, and others stored as floats) into values[out_offset:...]
+        # outputs into values[out_offset:...]: first the real outputs another component
+        # reads ("hot": read after every step), then the other real outputs ("cold": read
+        # only when recorded), then non-real outputs (as floats, read after every step).
+        # A component stepping over several base steps reads all after every step.
         outs = [v for v in info.of("output")]
-        self.out_names = [comp.spec_name(v.name) for v in outs]
-        real_outs = [v for v in outs if v.type == "Real"]
-        self.n_real_out = len(real_outs)
-        self.out_vr = _uint_array([v.vr for v in real_outs])
+        read = {lk.src_var.name for lk in plan.links if lk.src == name}
+        every = plan.decimation[name] > 1
+        hot = [v for v in outs if v.type == "Real" and (every or v.name in read)]
+        cold = [v for v in outs if v.type == "Real" and v not in hot]
+        self.n_real_out, self.n_cold = len(hot), len(cold)
+        self.out_vr = _uint_array([v.vr for v in hot])
+        self.cold_vr = _uint_array([v.vr for v in cold])
         self.out_ptr = ctypes.cast(values.ctypes.data + 8 * out_offset, _DOUBLE_P)
-        self.other_outs = [(out_offset + self.n_real_out + i, v)
+        self.cold_ptr = ctypes.cast(values.ctypes.data + 8 * (out_offset + len(hot)), _DOUBLE_P)
+        first_other = out_offset + len(hot) + len(cold)
+        self.other_outs = [(first_other + i, v)
                            for i, v in enumerate(v for v in outs if v.type != "Real")]
-        self.out_index = {comp.spec_name(v.name): out_offset + i
-                          for i, v in enumerate(real_outs + [v for _, v in self.other_outs])}
+        order = hot + cold + [v for _, v in self.other_outs]
+        self.out_index = {comp.spec_name(v.name): out_offset + i for i, v in enumerate(order)}
+        self.cold_names = {comp.spec_name(v.name) for v in cold}
         self.n_out = len(outs)
         # connected inputs
         links = plan.inputs_of(name)
@@ -168,6 +177,14 @@ class Simulator:
             getter = {"Integer": self.slave.getInteger, "Boolean": self.slave.getBoolean}
             self.out_ptr[index - self._out_offset] = float(
                 self.call(t, f"reading {var.name}", getter[var.type], [var.vr])[0])
+
+    def read_cold(self, t: float) -> None:
+        """Read the outputs no other component reads (for the recorder)."""
+        if self.n_cold:
+            status = self._get_real(self.component, self.cold_vr, self.n_cold, self.cold_ptr)
+            if status > 1:
+                self.worst = max(self.worst, status)
+                raise self.fail(t, "fmi2GetReal of its recorded outputs failed")
 
     def get_reals(self, vrs, buf, n: int, t: float) -> None:
         if self._get_real(self.component, vrs, n, buf) > 1:

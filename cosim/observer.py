@@ -80,6 +80,13 @@ class CsvRecorder:
         self.group_cols = {d: np.array([i for i, c in enumerate(cols) if c.decimation == d])
                            for d in self.groups}
         self.single = len(self.groups) == 1
+        # components whose recorded outputs are not read every step: read when recording
+        cold: dict[int, list] = {}
+        for c in cols:
+            sim = execution.simulators[c.component]
+            if c.name in sim.cold_names and sim not in cold.get(c.decimation, []):
+                cold.setdefault(c.decimation, []).append(sim)
+        self.cold = cold
         self.block = np.empty((BLOCK_ROWS, len(cols) + 1))
         self.rows = 0
         self.last_flush = time.perf_counter()
@@ -99,8 +106,11 @@ class CsvRecorder:
             d = self.groups[0]
             if k % d and k != self.n_ticks:
                 return
+            t = self.start + k * self.h
+            for sim in self.cold.get(d, ()):
+                sim.read_cold(t)
             row = self.block[self.rows]
-            row[0] = self.start + k * self.h
+            row[0] = t
             np.take(self.store, self.src, out=row[1:])
             if self.extra or self.other:
                 self._read_extra(row, k)
@@ -108,6 +118,9 @@ class CsvRecorder:
             due = [d for d in self.groups if k % d == 0 or k == self.n_ticks]
             if not due:
                 return
+            t = self.start + k * self.h
+            for sim in {s for d in due for s in self.cold.get(d, ())}:
+                sim.read_cold(t)
             row = self.block[self.rows]
             row[0] = self.start + k * self.h
             np.take(self.store, self.src, out=row[1:])

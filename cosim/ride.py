@@ -72,6 +72,8 @@ class RideSummary:
     max_speed: float        # m/s
     max_acceleration: float  # m/s², largest 10 Hz low-passed |a| while speeding up
     max_deceleration: float  # m/s², while slowing down
+    a95_acceleration: float  # m/s², 95th percentile where |a| >= 90 % of its peak (ISO 18738)
+    a95_deceleration: float
     max_jerk: float         # m/s³, 0.5 s least-squares slope
     levelling_error: float | None  # m, final position minus the nearest landing
     vertical_p2p_mg: float  # max peak-to-peak of acc_z at constant speed, 80 Hz low-pass
@@ -115,6 +117,11 @@ def ride_summary(t: np.ndarray, position: np.ndarray, velocity: np.ndarray, acc_
     mid = 0.5 * (start + stop)
     accel = a10[ride & (t < mid)] * sgn
     decel = a10[ride & (t >= mid)] * sgn
+
+    def a95(a: np.ndarray) -> float:
+        plateau = a[a >= 0.9 * a.max()] if a.size and a.max() > 0 else a
+        return float(np.percentile(plateau, 95)) if plateau.size else 0.0
+
     jerk = ls_slope(t, a10, 0.5)
     w0, w1 = constant_speed_window(t, velocity)
     win = (t >= w0) & (t <= w1)
@@ -128,8 +135,8 @@ def ride_summary(t: np.ndarray, position: np.ndarray, velocity: np.ndarray, acc_
                        float(abs(position[-1] - position[0])), vmax,
                        float(np.max(accel)) if accel.size else 0.0,
                        float(-np.min(decel)) if decel.size else 0.0,
-                       float(np.max(np.abs(jerk[ride]))), level, pp.max / G_MG,
-                       pp.a95 / G_MG, (w0, w1))
+                       a95(accel), a95(-decel), float(np.max(np.abs(jerk[ride]))), level,
+                       pp.max / G_MG, pp.a95 / G_MG, (w0, w1))
 
 
 def summary_lines(s: RideSummary) -> list[str]:
@@ -138,8 +145,9 @@ def summary_lines(s: RideSummary) -> list[str]:
     return [
         f"ride {s.direction}: {s.travel:.3f} m in {s.ride_time:.2f} s "
         f"(moving {s.start:.2f} s to {s.stop:.2f} s); levelling error {level}",
-        f"max speed {s.max_speed:.3f} m/s, acceleration {s.max_acceleration:.3f} m/s², "
-        f"deceleration {s.max_deceleration:.3f} m/s², jerk {s.max_jerk:.3f} m/s³",
+        f"max speed {s.max_speed:.3f} m/s, acceleration {s.max_acceleration:.3f} m/s² "
+        f"(A95 {s.a95_acceleration:.3f}), deceleration {s.max_deceleration:.3f} m/s² "
+        f"(A95 {s.a95_deceleration:.3f}), jerk {s.max_jerk:.3f} m/s³",
         f"vertical vibration at constant speed ({s.window[0]:.1f}-{s.window[1]:.1f} s, "
         f"80 Hz low-pass): max p2p {s.vertical_p2p_mg:.1f} mg, A95 {s.vertical_a95_mg:.1f} mg",
     ]

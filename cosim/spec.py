@@ -3,7 +3,8 @@
 A spec names components (an FMU or a pythonfmu source, parameters, a communication interval,
 a variable-name map), connections `a.x -> b.u` (gain, offset, linear extrapolation), and an
 experiment (start, stop, base step, algorithm, seed, recording), and `constants:` that
-parameters use as "= expression". `extends:` merges a base spec:
+parameters use as "= expression"; a parameter "path:FILE" is FILE relative to the spec that
+writes it, passed to the FMU as an absolute path. `extends:` merges a base spec:
 components merge key by key (`null` deletes one, `replace: true` replaces it), connections are
 edited by destination (`remove:`, `add:`). Every error names file, line and key path.
 """
@@ -342,6 +343,14 @@ def _component(name: str, node: Any, where: str, problems: list[str]) -> Compone
                       problems)
     pnode = node.get("parameters")
     param_where = {k: pnode.where(k) for k in params} if isinstance(pnode, LDict) else {}
+    for key, value in params.items():  # "path:rails/x.csv": a file beside the spec that says so
+        if isinstance(value, str) and value.startswith("path:"):
+            base = Path(pnode.file_of(key)).parent if isinstance(pnode, LDict) else Path(".")
+            target = (base / value[5:].strip()).resolve()
+            if not target.exists():
+                problems.append(f"{param_where.get(key, where)}: {prefix}parameters.{key}: "
+                                f"{target} does not exist")
+            params[key] = str(target)
     variables = {str(k): str(v) for k, v in _str_map(
         node.get("variables"), node.where("variables"), prefix + "variables", problems).items()}
     deps = None

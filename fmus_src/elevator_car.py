@@ -11,8 +11,18 @@ the system is stepped exactly for inputs held over each internal step (matrix ex
 computed once, again only when the load changes); the gear's friction sticks when the force
 that would stop the sling is within its capacity.
 
-The sensor sits at the floor centre: acc_z is the floor panel's acceleration (1 g removed).
-acc_x and acc_y are zero until the lateral motion exists.
+Laterally the car is one rigid body (sling, body, floor, load) that moves in x (back to
+front) and y (between the rails) and rocks about both horizontal axes (tilt_x: the top
+towards +x; tilt_y: the top towards +y), guided by four shoes (top and bottom, left and
+right rail) as spring-dampers in x and y against the rail profile at each shoe's height.
+The load may sit off centre (a static moment). Each shoe's friction along the rail,
+mu times its normal force (|F_x| + |F_y|), smooth through zero speed (tanh over 1 cm/s),
+acts on the sling vertically, so it loads the hoisting. Being linear too, the lateral motion
+is stepped exactly for rail offsets and rates held over each internal step.
+
+The sensor sits at the floor centre, in the car's frame: acc_z is the floor panel's
+acceleration with 1 g removed; acc_x and acc_y are the floor centre's lateral accelerations
+with the gravity a tilted car feels (acc_x = a_x - g sin(tilt_x)).
 """
 
 from __future__ import annotations
@@ -22,7 +32,12 @@ import math
 import numpy as np
 from elevator_fmu_kit import CosimSlave
 from elevator_fmu_kit.noise import WhiteNoise
+from elevator_fmu_kit.rails import Rails
 from scipy.linalg import expm
+
+SHOES = ("top_left", "top_right", "bottom_left", "bottom_right")
+_ZERO3 = np.zeros(3)
+_LEFT = np.array([True, False, True, False])
 
 
 class elevator_car(CosimSlave):
@@ -46,6 +61,34 @@ class elevator_car(CosimSlave):
         r("internal_step", "parameter", "s", 1e-3)
         r("noise_dt", "parameter", "s", 1e-3, "grid of the white noise (its band: 1/(2 dt))")
         r("noise_psd", "parameter", "N2/Hz", 0.0, "white vertical force on the car body")
+        r("noise_psd_x", "parameter", "N2/Hz", 0.0, "white force on the car body in x")
+        r("noise_psd_y", "parameter", "N2/Hz", 0.0, "white force on the car body in y")
+        # lateral: rigid car on four guide shoes
+        r("inertia_x", "parameter", "kg.m2", 900.0, "car about its x axis (rocking in y)")
+        r("inertia_y", "parameter", "kg.m2", 800.0, "car about its y axis (rocking in x)")
+        r("com_height", "parameter", "m", 1.3, "centre of mass above the car floor")
+        r("shoe_top", "parameter", "m", 1.25, "top shoes above the centre of mass")
+        r("shoe_bottom", "parameter", "m", 1.25, "bottom shoes below the centre of mass")
+        r("shoe_kx", "parameter", "N/m", 2.5e5)
+        r("shoe_ky", "parameter", "N/m", 2.5e5)
+        r("shoe_cx", "parameter", "N.s/m", 700.0)
+        r("shoe_cy", "parameter", "N.s/m", 700.0)
+        r("shoe_mu", "parameter", "1", 0.05, "friction coefficient along the rail")
+        r("load_offset_x", "parameter", "m", 0.0, "in-car load's centre from the car axis")
+        r("load_offset_y", "parameter", "m", 0.0)
+        self.string("rail_file", "parameter", "", "misalignment profile (CSV); empty: straight")
+        r("rail_scale_x", "parameter", "1", 1.0)
+        r("rail_scale_y", "parameter", "1", 1.0)
+        self.integer("rail_average", "parameter", 1, "1: both rails follow the left/right "
+                     "average (the thesis' choice)")
+        r("rail_step_height", "parameter", "m", -1e9, "a step offset from this height up")
+        r("rail_step", "parameter", "m", 0.0)
+        self.integer("rail_step_channel", "parameter", 1, "0 left x, 1 left y, 2 right x, "
+                     "3 right y")
+        r("rail_bump_height", "parameter", "m", -1e9, "a raised-cosine bump at this height")
+        r("rail_bump", "parameter", "m", 0.0)
+        r("rail_bump_length", "parameter", "m", 0.1)
+        self.integer("rail_bump_channel", "parameter", 1)
         self.integer("seed", "parameter", 0)
         r("rope_force", "input", "N", 0.0, "upward on the car pulleys")
         r("hang_force", "input", "N", 0.0, "downward: travelling cable and chain")
@@ -62,6 +105,15 @@ class elevator_car(CosimSlave):
         r("sling_velocity", "output", "m/s", 0.0)
         r("pad_compression", "output", "m", 0.0, "change since the start")
         r("energy", "output", "J", 0.0, "kinetic, pad, floor and gravity energy (deviations)")
+        r("tilt_x", "output", "rad", 0.0, "top towards +x")
+        r("tilt_y", "output", "rad", 0.0, "top towards +y")
+        r("lateral_x", "output", "m", 0.0, "centre of mass in x")
+        r("lateral_y", "output", "m", 0.0, "centre of mass in y")
+        r("shoe_friction", "output", "N", 0.0, "vertical friction of all shoes on the car")
+        r("shoe_normal", "output", "N", 0.0, "sum of the shoes' normal forces")
+        for shoe in SHOES:
+            r(f"shoe_{shoe}_fx", "output", "N", 0.0, f"rail force on shoe {shoe} in x")
+            r(f"shoe_{shoe}_fy", "output", "N", 0.0, f"rail force on shoe {shoe} in y")
 
     def _masses(self):
         return self.sling_mass, self.body_mass + self.load + self._dm, self.floor_mass
@@ -85,31 +137,117 @@ class elevator_car(CosimSlave):
         self._phi, self._gam = m[:6, :6].copy(), m[:6, 6:].copy()
         self._dm_done = self._dm
 
+    def _discretise_lateral(self):
+        """[x, vx, tilt_x, w_x, y, vy, tilt_y, w_y]; inputs: rail offsets (4 x, 4 y) and
+        rates (4 x, 4 y), then [force x, force y, moment about y, moment about x]."""
+        ms, mb, mf = self._masses()
+        m = ms + mb + mf
+        h = np.array([self.shoe_top, self.shoe_top, -self.shoe_bottom, -self.shoe_bottom])
+        self._h_shoe = h
+        a = np.zeros((8, 28))
+        for base, k, c, inertia, col in ((0, self.shoe_kx, self.shoe_cx, self.inertia_y, 0),
+                                         (4, self.shoe_ky, self.shoe_cy, self.inertia_x, 4)):
+            a[base, base + 1] = a[base + 2, base + 3] = 1.0
+            # F_i = -k (u + h_i t - r_i) - c (v + h_i w - r'_i)
+            a[base + 1, [base, base + 1, base + 2, base + 3]] = \
+                [-4 * k / m, -4 * c / m, -k * h.sum() / m, -c * h.sum() / m]
+            a[base + 3, [base, base + 1, base + 2, base + 3]] = \
+                [-k * h.sum() / inertia, -c * h.sum() / inertia,
+                 -k * (h * h).sum() / inertia, -c * (h * h).sum() / inertia]
+            a[base + 1, 8 + col:8 + col + 4] = k / m
+            a[base + 3, 8 + col:8 + col + 4] = k * h / inertia
+            a[base + 1, 16 + col:16 + col + 4] = c / m
+            a[base + 3, 16 + col:16 + col + 4] = c * h / inertia
+        a[1, 24] = a[5, 25] = 1.0 / m
+        a[3, 26] = 1.0 / self.inertia_y
+        a[7, 27] = 1.0 / self.inertia_x
+        # shoe forces F_i = -k (u + h_i t - r_i) - c (v + h_i w - r'_i), on [state; rails]
+        fm = np.zeros((8, 24))
+        for base, k, c, off in ((0, self.shoe_kx, self.shoe_cx, 0), (4, self.shoe_ky,
+                                                                    self.shoe_cy, 4)):
+            for i in range(4):
+                fm[off + i, [base, base + 1, base + 2, base + 3]] = [-k, -c, -k * h[i],
+                                                                     -c * h[i]]
+                fm[off + i, 8 + off + i] = k
+                fm[off + i, 16 + off + i] = c
+        self._force_map = fm
+        self._h_list = h.tolist()
+        big = np.zeros((28, 28))
+        big[:8, :] = a
+        e = expm(big * self._h)
+        self._lphi, self._lgam, self._la = e[:8, :8].copy(), e[:8, 8:].copy(), a
+
     def exit_initialization_mode(self):
         self._dm = 0.0
         self._h = self.internal_step
         self._x = np.zeros(6)
         self._x[[0, 2, 4]] = -self.initial_displacement
         self._discretise()
+        self._discretise_lateral()
         ms, mb, mf = self._masses()
         self._w0 = (ms + mb + mf) * self.gravity  # static rope force minus cable weight
-        self._noise = WhiteNoise(self.seed, [self.noise_psd], self.noise_dt)
+        self._noise = WhiteNoise(self.seed, [self.noise_psd, self.noise_psd_x,
+                                             self.noise_psd_y], self.noise_dt)
+        self._rails = Rails(self.rail_file, self.rail_scale_x, self.rail_scale_y,
+                            bool(self.rail_average))
+        if self.rail_step:
+            self._rails.add_step(self.rail_step_height, self.rail_step, self.rail_step_channel)
+        if self.rail_bump:
+            self._rails.add_bump(self.rail_bump_height, self.rail_bump, self.rail_bump_length,
+                                 self.rail_bump_channel)
+        self._chx_list = np.where(_LEFT, 0, 2).tolist()
+        self._chy_list = np.where(_LEFT, 1, 3).tolist()
+        self._lat_in = np.zeros(24)
+        self._lx = np.zeros(8)
+        self._lat_u = np.zeros(16)
+        self._moments = np.zeros(4)
+        self._shoe_f = np.zeros(8)
+        self._friction = 0.0
+        self._rails_now(self.initial_position - self.initial_displacement, 0.0)
+        # start at the static equilibrium on the rails, with the load's moments
+        self._moments[2] = self.load * self.gravity * self.load_offset_x
+        self._moments[3] = self.load * self.gravity * self.load_offset_y
+        a = self._la
+        u = np.concatenate((self._lat_u, self._moments))
+        self._lx = np.linalg.lstsq(a[:, :8], -a[:, 8:] @ u, rcond=None)[0]
+        self._lateral_forces()
         self._outputs(0.0, 0.0)
+
+    def _rails_now(self, floor: float, v: float) -> None:
+        base = floor + self.com_height
+        self._rails.shoes([base + h for h in self._h_list], v, self._chx_list, self._chy_list,
+                          self._lat_u)
+
+    def _lateral_forces(self) -> None:
+        self._lat_in[:8], self._lat_in[8:24] = self._lx, self._lat_u
+        self._shoe_f[:] = self._force_map @ self._lat_in
 
     def do_step(self, t, dt):
         g = self.gravity
         if abs(self.load_change - self._dm) > 1e-9:
             self._dm = self.load_change
             self._discretise()
+            self._discretise_lateral()
         n = max(1, round(dt / self._h))
         if abs(n * self._h - dt) > 1e-12:
             raise ValueError(f"the communication step {dt} s must be a multiple of the car's "
                              f"internal step {self._h} s")
-        f_s = self.rope_force - self.hang_force - self._w0 + self.buffer_force
+        f_s0 = self.rope_force - self.hang_force - self._w0 + self.buffer_force
         f_b0 = -self._dm * g
         x = self._x
         for i in range(n):
-            f_b = f_b0 + (self._noise.at(t + i * self._h)[0] if self._noise.active else 0.0)
+            noise = self._noise.at(t + i * self._h) if self._noise.active else _ZERO3
+            # lateral: rails at the shoes now, then an exact step with them held
+            self._rails_now(self.initial_position + x[2], x[3])
+            self._moments[:2] = noise[1:]
+            self._lx = self._lphi @ self._lx + self._lgam @ np.concatenate(
+                (self._lat_u, self._moments))
+            self._lateral_forces()
+            normal = float(np.abs(self._shoe_f).sum())
+            self._friction = -self.shoe_mu * normal * math.tanh(x[1] / 0.01)
+            self._normal = normal
+            f_s = f_s0 + self._friction
+            f_b = f_b0 + noise[0]
             nxt = self._phi @ x + self._gam[:, 0] * f_s + self._gam[:, 1] * f_b
             cap = self.gear_force
             if cap > 0.0:  # friction on the sling: stick if the stopping force is within cap
@@ -130,6 +268,18 @@ class elevator_car(CosimSlave):
         self.beam_velocity = self.sling_velocity = x[1]
         self.pad_compression = x[0] - x[2]
         self.acc_z = (self._kf * (x[2] - x[4]) + self._cf * (x[3] - x[5])) / mf
+        # lateral: accelerations of the state at the end of the step, at the floor centre
+        lx = self._lx
+        acc = self._la @ np.concatenate((lx, self._lat_u, self._moments))
+        hs = -self.com_height
+        self.tilt_x, self.tilt_y = lx[2], lx[6]
+        self.lateral_x, self.lateral_y = lx[0], lx[4]
+        self.acc_x = acc[1] + hs * acc[3] - self.gravity * math.sin(lx[2])
+        self.acc_y = acc[5] + hs * acc[7] - self.gravity * math.sin(lx[6])
+        self.shoe_friction, self.shoe_normal = self._friction, getattr(self, "_normal", 0.0)
+        for k, shoe in enumerate(SHOES):
+            setattr(self, f"shoe_{shoe}_fx", float(self._shoe_f[k]))
+            setattr(self, f"shoe_{shoe}_fy", float(self._shoe_f[4 + k]))
         dp, df = x[0] - x[2], x[2] - x[4]
         self.energy = (0.5 * (ms * x[1] ** 2 + mb * x[3] ** 2 + mf * x[5] ** 2)
                        + 0.5 * self.pad_stiffness * dp ** 2 + 0.5 * self._kf * df ** 2

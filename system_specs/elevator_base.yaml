@@ -149,6 +149,23 @@ components:
       initial_position: "= travel"
       beam_offset: "= beam_offset"
       noise_psd: 1.5                # (assumed) car body excitation (thesis 3.2: white noise)
+      noise_psd_x: 0.5              # (assumed) lateral body excitation, well below the rails'
+      noise_psd_y: 0.5
+      # lateral: the rigid car on four guide shoes, 2.5 m apart (thesis 3.2)
+      inertia_x: "= 770.0 * (car_mass + load) / 840.0"   # (assumed) a 3 m x 1.4 m body
+      inertia_y: "= 715.0 * (car_mass + load) / 840.0"   # (assumed) a 3 m x 1.1 m body
+      com_height: 1.3               # (assumed) centre of mass above the car floor
+      shoe_top: 1.25                # (facts) shoes about 2.5 m apart, about the centre
+      shoe_bottom: 1.25
+      shoe_kx: 2.5e5                # (thesis 3.2.1) roller shoes: 250 N/mm in x and y
+      shoe_ky: 2.5e5
+      shoe_cx: 700.0                # (assumed) about 6 % of critical on the lateral modes
+      shoe_cy: 700.0
+      shoe_mu: 0.05                 # (thesis 3.2.1) roller shoes
+      rail_file: "path:rails/lab_rails.csv"   # synthetic lab rails (rails/generate_rails.py)
+      rail_average: 1               # (thesis 4.1) left/right average, scaled:
+      rail_scale_x: 0.7             #   0.7 in x: 0.75 mm max p2p
+      rail_scale_y: 0.4             #   0.4 in y: 0.70 mm max p2p
   safety:
     fmu: ../fmus_src/elevator_safety.py
     # 1 ms: buffer contact (about 3-10 Hz against the car's mass) and the governor.

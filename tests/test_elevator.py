@@ -48,8 +48,12 @@ def test_nominal_ride_levels_and_follows_the_profile(quiet_rides, elevator):
                sampled(res, "car.position")[1][-1] - landings[0]) < 0.003
     assert abs(sampled(res, "car.position")[1][-1] - landings[0]) < 0.003
     assert s.max_speed == pytest.approx(1.0, rel=0.03)
-    assert s.max_acceleration == pytest.approx(0.5, rel=0.03)
-    assert s.max_deceleration == pytest.approx(0.5, rel=0.03)
+    # acceleration as ISO 18738 rates it (A95 over the plateau); the peak also carries the
+    # rope mode's ringing at the jerk corners (about j / w_rope = 0.017 m/s²)
+    assert s.a95_acceleration == pytest.approx(0.5, rel=0.03)
+    assert s.a95_deceleration == pytest.approx(0.5, rel=0.03)
+    assert s.max_acceleration == pytest.approx(0.5, rel=0.05)
+    assert s.max_deceleration == pytest.approx(0.5, rel=0.05)
     assert s.max_jerk == pytest.approx(0.64, rel=0.03)
     analytic = s_curve_time(landings[-1] - landings[0], 1.0, 0.5, 0.64)
     assert s.ride_time == pytest.approx(analytic, rel=0.02)

@@ -145,6 +145,9 @@ class elevator_controller(CosimSlave):
         wb = 2 * math.pi * self.speed_bandwidth
         self._kp = wb * self._J / self._G
         self._ki = self._kp * wb / 4
+        # the static torque is linear in the car's position: two numbers, once
+        self._ts0 = self.static_torque(0.0)
+        self._ts1 = self.static_torque(1.0) - self._ts0
         self._integral = 0.0
         self._t_state = 0.0
         self._settled = 0.0
@@ -195,7 +198,7 @@ class elevator_controller(CosimSlave):
         if st in (LIFT, MOVE, LEVEL, DROP):
             e = self.v_ref + self.position_gain * (self.x_ref - x) - v
             self._integral += e * dt
-            torque = (self.static_torque(x) + self._J * self.a_ref / self._G
+            torque = (self._ts0 + self._ts1 * x + self._J * self.a_ref / self._G
                       + self._kp * e + self._ki * self._integral)
         elif st == DONE:
             torque = self._hold * max(0.0, 1.0 - (t1 - self._t_state) / 0.2)

@@ -170,37 +170,52 @@ class elevator_hoisting(CosimSlave):
         g, R, r, J = self.gravity, self.roping, self.sheave_radius, self.sheave_inertia
         n = max(1, round(dt / self.internal_step))
         h = dt / n
-        v_b = self.beam_velocity
+        v_b, y_b0, y_car0 = self.beam_velocity, self.beam_position, self.car_position
+        # constants of this step, as locals (the loop runs n times per step)
+        ea = self.n_ropes * self.rope_EA * self.rope_factor
+        inv_hitch, beta, rho_g = 1.0 / self.hitch_stiffness, self.rope_beta, self._rho_g
+        hs, off, ratio = self.sheave_height, self.cwt_top_offset, self._ratio
+        km, cm, mm, mw = self.mount_stiffness, self.mount_damping, self.motor_mass, self.cwt_mass
+        chain_g = self.chain_density * g
+        tq, cap, f_buf = self.torque, max(self.brake_torque, 0.0), self.cwt_buffer_force
+        cc, cw = self._cc, self._cw
+        theta, w, z, vz, yw, vw = (self._theta, self._w, self._z, self._vz, self._yw_top,
+                                   self._vw)
+        noise = self._noise if self._noise.active else None
         for i in range(n):
             # the car pulleys move on at their velocity through the step (first-order hold):
             # a held position would bias the rope force by about k v dt / 2
-            y_b = self.beam_position + v_b * i * h
-            yw = self._yw_top - self.cwt_top_offset
-            t_c, t_w, kc, kw, lc, lw = self._tensions(y_b, v_b, self._yw_top, self._vw)
-            hang_c, hang_w = self._hang(self.car_position + v_b * i * h, yw)
-            t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw)
-            ts_c, ts_w = t_c + self._rho_g * lc / R, t_w + self._rho_g * lw / R
-            tau_rope = r * (ts_w - ts_c)
+            y_b = y_b0 + v_b * i * h
+            lc, lw = R * (hs - y_b), R * (hs - yw)
+            kc = 1.0 / (max(lc, 0.05) / ea + inv_hitch)
+            kw = 1.0 / (max(lw, 0.05) / ea + inv_hitch)
+            q, dq = r * theta + self._s, r * w
+            t_c = kc * (q + z - R * y_b + cc + beta * (dq + vz - R * v_b))
+            t_w = kw * (-q + z - R * yw + cw + beta * (-dq + vz - R * vw))
+            t_c, t_w = max(t_c, 0.0), max(t_w, 0.0)
+            ts_c, ts_w = t_c + rho_g * lc / R, t_w + rho_g * lw / R
+            if max(ts_c, ts_w) > (1.0 + ratio) * min(ts_c, ts_w):
+                t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw)
+                ts_c, ts_w = t_c + rho_g * lc / R, t_w + rho_g * lw / R
             # sheave with the brake: stick-slip friction up to its capacity
-            tau = self.torque + tau_rope
-            cap = max(self.brake_torque, 0.0)
-            stick = -(J * self._w / h + tau)
-            tau_b = stick if abs(stick) <= cap else -math.copysign(cap, self._w + h * tau / J)
-            self._w += h * (tau + tau_b) / J
-            self._theta += h * self._w
+            tau = tq + r * (ts_w - ts_c)
+            stick = -(J * w / h + tau)
+            tau_b = stick if abs(stick) <= cap else -math.copysign(cap, w + h * tau / J)
+            w += h * (tau + tau_b) / J
+            theta += h * w
             # motor on its mount (ropes pull the sheave down), counterweight on its ropes
-            f_noise = self._noise.at(t + i * h)[0] if self._noise.active else 0.0
-            f_m = -self.mount_stiffness * self._z - self.mount_damping * self._vz \
-                - self.motor_mass * g - ts_c - ts_w + f_noise
-            self._vz += h * f_m / self.motor_mass
-            self._z += h * self._vz
-            f_w = R * t_w - self.cwt_mass * g - hang_w + self.cwt_buffer_force
-            self._vw += h * f_w / self.cwt_mass
-            self._yw_top += h * self._vw
-        y_b = self.beam_position + v_b * dt
+            f_noise = noise.at(t + i * h)[0] if noise is not None else 0.0
+            vz += h * (-km * z - cm * vz - mm * g - ts_c - ts_w + f_noise) / mm
+            z += h * vz
+            lb = (y_car0 + v_b * i * h + yw - off - self.chain_length) / 2
+            hang_w = chain_g * (yw - off - lb)
+            vw += h * (R * t_w - mw * g - hang_w + f_buf) / mw
+            yw += h * vw
+        self._theta, self._w, self._z, self._vz, self._yw_top, self._vw = theta, w, z, vz, yw, vw
+        y_b = y_b0 + v_b * dt
         t_c, t_w, kc, kw, lc, lw = self._tensions(y_b, v_b, self._yw_top, self._vw)
         t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw, commit=False)
-        hang_c, _ = self._hang(self.car_position + v_b * dt, self._yw_top - self.cwt_top_offset)
+        hang_c, _ = self._hang(y_car0 + v_b * dt, self._yw_top - self.cwt_top_offset)
         self._outputs(t_c, t_w, t_c + self._rho_g * lc / R, t_w + self._rho_g * lw / R, hang_c)
         return True
 

@@ -100,7 +100,8 @@ components:
   hoisting:
     fmu: ../fmus_src/elevator_hoisting.py
     # 1 ms across the rope cut: 7x below the stiffest rope-car mode's period (top: ~40 Hz
-    # beam on short ropes); internal step 0.25 ms for the short counterweight ropes.
+    # beam on short ropes); internal step 0.5 ms: 12x below the short counterweight ropes'
+    # and 8x below the mount's periods (symplectic Euler, stable to w h = 2).
     interval: 0.001
     parameters:
       gravity: "= gravity"
@@ -129,7 +130,7 @@ components:
       chain_density: "= chain_density"
       chain_length: "= travel + 2"
       traction_mu: 0.2              # (assumed) equivalent friction of an undercut groove
-      internal_step: 2.5e-4
+      internal_step: 5.0e-4
       noise_psd: 3.0                # (assumed) motor excitation the ideal machine lacks; with
                                     # the car's, about 30 mg vertical p2p at constant speed
   car:

@@ -1,0 +1,120 @@
+"""Guide shoes, guide rails and the car's lateral motion (issue: elevator part 2)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from elevator_helpers import STRAIGHT, run, sampled
+
+G = 9.81
+K = 2.5e5          # roller shoe stiffness, N/m (thesis 3.2.1)
+H_SHOE = 1.25      # shoes above / below the centre of mass
+COM = 1.3          # centre of mass above the car floor
+LEVEL = {"start_floor": 1, "target_floor": 7}
+AT_BOTTOM = {"initial_position": 0.0}
+
+
+def test_straight_rails_centred_car_no_lateral_vibration(tmp_path):
+    res, _ = run(tmp_path, "straight", components={"car": STRAIGHT})
+    for axis in ("car.acc_x", "car.acc_y"):
+        assert np.max(np.abs(sampled(res, axis)[1])) < 0.1e-3 * 9.80665
+
+
+def test_rail_step_force_jump_and_equilibrium(tmp_path):
+    """A 1 mm step in the left rail (y) at 9 m, met on the way up: the top-left shoe's
+    force jumps by k x 1 mm; with only that shoe offset the car sits at y = 1/4 mm and
+    tilts by 1 mm / (4 h); once both left shoes are past, y = 1/2 mm, no tilt."""
+    step_h = 9.0
+    res, _ = run(tmp_path, "step", components={
+        "controller": LEVEL, "hoisting": AT_BOTTOM,
+        "car": {**STRAIGHT, **AT_BOTTOM, "rail_step_height": step_h, "rail_step": 1e-3,
+                "rail_step_channel": 1}},
+        experiment={"stop": 16.0},
+        record=[{"variables": ["car.position", "car.lateral_y", "car.tilt_y",
+                               "car.shoe_top_left_fy", "car.shoe_bottom_left_fy"],
+                 "interval": 0.001}])
+    x = res["car.position"]
+    top = res["car.shoe_top_left_fy"]
+    meet = int(np.argmax(x + COM + H_SHOE >= step_h))
+    # the shoe sees the rail at its height at the start of a step: the jump is within a step
+    jumps = np.diff(top[meet - 2:meet + 3])
+    jump = jumps[np.argmax(np.abs(jumps))]
+    assert abs(jump) == pytest.approx(K * 1e-3, rel=0.10)
+    # settled (5 % damped modes near 5-8 Hz), averaged over the last metre before the bottom
+    # shoe reaches the step, and over a metre after it has passed
+    top_at, bottom_at = step_h - COM - H_SHOE, step_h - COM + H_SHOE
+    between = (x > bottom_at - 1.1) & (x < bottom_at - 0.1)
+    assert np.mean(res["car.lateral_y"][between]) == pytest.approx(0.25e-3, rel=0.03)
+    assert np.mean(res["car.tilt_y"][between]) == pytest.approx(1e-3 / (4 * H_SHOE), rel=0.03)
+    after = (x > bottom_at + 1.5) & (x < bottom_at + 2.5)
+    assert np.mean(res["car.lateral_y"][after]) == pytest.approx(0.5e-3, rel=0.03)
+    assert abs(np.mean(res["car.tilt_y"][after])) < 0.03 * 1e-3 / (4 * H_SHOE)
+    assert top_at < bottom_at
+
+
+def test_rail_bump_is_locked_to_the_shaft(tmp_path):
+    """A 0.5 mm bump in the left rail at 9 m shows at the same car heights up and down,
+    twice, 2.5 m apart (top shoe, then bottom shoe, or the reverse)."""
+    bump = {**STRAIGHT, "rail_bump_height": 9.0, "rail_bump": 0.5e-3, "rail_bump_length": 0.1,
+            "rail_bump_channel": 1}
+    heights = {}
+    for name, ctl, pos in (("up", {"start_floor": 2, "target_floor": 5}, 3.0),
+                           ("down", {"start_floor": 5, "target_floor": 2}, 12.0)):
+        res, _ = run(tmp_path, f"bump_{name}", components={
+            "controller": ctl, "hoisting": {"initial_position": pos},
+            "car": {**bump, "initial_position": pos}},
+            experiment={"stop": 14.0},
+            record=[{"variables": ["car.position", "car.acc_y", "car.shoe_top_left_fy",
+                                   "car.shoe_bottom_left_fy"], "interval": 0.001}])
+        x = res["car.position"]
+        heights[name] = [float(x[np.argmax(np.abs(res[f"car.shoe_{s}_left_fy"]))])
+                         for s in ("top", "bottom")]
+        acc = np.abs(res["car.acc_y"])
+        events = [x[np.argmax(np.where(np.abs(x - h) < 0.6, acc, 0))] for h in heights[name]]
+        assert abs(abs(events[1] - events[0]) - 2 * H_SHOE) < 0.2, (name, events)
+    for s in range(2):
+        assert heights["up"][s] == pytest.approx(heights["down"][s], abs=0.02)
+    assert heights["up"][0] == pytest.approx(9.0 - COM - H_SHOE, abs=0.02)
+    assert heights["up"][1] == pytest.approx(9.0 - COM + H_SHOE, abs=0.02)
+
+
+def test_tilted_car_reads_g_sin_tilt(tmp_path):
+    """Load 0.3 m off centre in x and 0.2 m in y, at standstill: tilt = m g e / k_rot with
+    k_rot = 4 k h², and the sensor reads -g sin(tilt) on each lateral axis."""
+    e_x, e_y, load = 0.3, 0.2, 630.0
+    res, _ = run(tmp_path, "tilt", constants={"load": load},
+                 components={"controller": {"t_call": 1e3},
+                             "car": {**STRAIGHT, "load_offset_x": e_x, "load_offset_y": e_y}},
+                 experiment={"stop": 1.0})
+    k_rot = 4 * K * H_SHOE ** 2
+    for axis, e in (("x", e_x), ("y", e_y)):
+        tilt = sampled(res, f"car.tilt_{axis}")[1][-1]
+        assert tilt == pytest.approx(load * G * e / k_rot, rel=0.01)
+        acc = sampled(res, f"car.acc_{axis}")[1][-1]
+        assert acc == pytest.approx(-G * math.sin(tilt), rel=1e-3)
+
+
+def test_sliding_shoes_need_more_torque_by_their_friction(tmp_path):
+    """Load off centre: the shoes press on the rails; at constant speed the drive's torque
+    differs between sliding (mu 0.2) and roller (mu 0.05) shoes by the friction
+    mu x normal force, carried to the sheave (torque = force x r / roping)."""
+    base = {**STRAIGHT, "load_offset_x": 0.3, "load_offset_y": 0.2}
+    sliding = {"shoe_kx": 3.25e5, "shoe_ky": 1.75e5, "shoe_mu": 0.2}
+    rec = [{"variables": ["drive.torque", "car.shoe_friction", "car.shoe_normal",
+                          "car.velocity"], "interval": 0.01}]
+    out = {}
+    for name, shoes in (("roller", {}), ("sliding", sliding)):
+        res, _ = run(tmp_path, f"shoes_{name}", constants={"load": 630.0},
+                     components={"car": {**base, **shoes}}, experiment={"stop": 12.0},
+                     record=rec)
+        win = (res.time > 5) & (res.time < 12)
+        mu = shoes.get("shoe_mu", 0.05)
+        fr, nf = res["car.shoe_friction"][win], res["car.shoe_normal"][win]
+        np.testing.assert_allclose(np.abs(fr), mu * nf, rtol=0.01)
+        out[name] = (np.mean(res["drive.torque"][win]), np.mean(fr))
+    dtorque = out["sliding"][0] - out["roller"][0]
+    predicted = -(out["sliding"][1] - out["roller"][1]) * 0.17 / 2.0
+    assert abs(predicted) > 5.0  # the effect is there to be measured
+    assert dtorque == pytest.approx(predicted, rel=0.10)

@@ -205,5 +205,22 @@ def main(argv: list[str] | None = None) -> int:
         return 1
 
 
+def run_and_exit() -> None:
+    """The console script: main(), then leave without the interpreter's and the C
+    library's exit-time teardown. With pythonfmu binaries loaded, that teardown has aborted
+    about one process in five with glibc's "corrupted double-linked list" (in libgfortran's
+    exit handler, after everything was written). Results are on disk and closed by then;
+    the extracted FMU folders are removed first."""
+    import os
+
+    from .unzip import clear
+
+    code = main()
+    clear()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run_and_exit()

@@ -31,9 +31,9 @@ import math
 
 import numpy as np
 from elevator_fmu_kit import CosimSlave
+from elevator_fmu_kit.linear import expm
 from elevator_fmu_kit.noise import WhiteNoise
 from elevator_fmu_kit.rails import Rails
-from scipy.linalg import expm
 
 SHOES = ("top_left", "top_right", "bottom_left", "bottom_right")
 _ZERO3 = np.zeros(3)

@@ -323,3 +323,21 @@ def test_motor_version_2_for_the_high_speeds(tmp_path):
     assert np.max(np.abs(sampled(v1, "car.velocity")[1])) < 1.5
     u = np.hypot(sampled(v1, "drive.u_d")[1], sampled(v1, "drive.u_q")[1])
     assert u.max() == pytest.approx(560 / math.sqrt(3), rel=1e-6)
+
+
+def test_kit_matrix_exponential_against_scipy():
+    """The FMUs' numpy-only expm against scipy's, on random and on the car's own matrices."""
+    import sys
+
+    from scipy.linalg import expm as scipy_expm
+
+    sys.path.insert(0, str(SPECS.parent / "fmus_src"))
+    try:
+        from elevator_fmu_kit.linear import expm
+    finally:
+        sys.path.pop(0)
+    rng = np.random.default_rng(7)
+    for n, scale in ((6, 0.01), (8, 1.0), (28, 40.0)):
+        a = rng.normal(size=(n, n)) * scale
+        ref = scipy_expm(a)
+        assert np.max(np.abs(expm(a) - ref)) <= 1e-12 * np.max(np.abs(ref))

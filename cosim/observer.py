@@ -89,6 +89,9 @@ class CsvRecorder:
         self.cold = cold
         self.block = np.empty((BLOCK_ROWS, len(cols) + 1))
         self.rows = 0
+        # rows where only some groups are due write only their cells, the others empty
+        self._patterns: dict[tuple, list[int]] = {}
+        self.row_cols: list = [None] * BLOCK_ROWS
         self.last_flush = time.perf_counter()
         self.file = open(self.path, "w", encoding="utf-8", newline="\n")
         self.file.write(",".join(["time", *self.names]) + "\n")
@@ -126,9 +129,12 @@ class CsvRecorder:
             np.take(self.store, self.src, out=row[1:])
             if self.extra or self.other:
                 self._read_extra(row, k)
-            for d in self.groups:
-                if d not in due:
-                    row[1 + self.group_cols[d]] = np.nan
+            pattern = tuple(due)
+            cols = self._patterns.get(pattern)
+            if cols is None:  # the columns of the due groups, with time
+                idx = np.sort(np.concatenate([[0]] + [1 + self.group_cols[d] for d in due]))
+                cols = self._patterns[pattern] = idx.tolist()
+            self.row_cols[self.rows] = cols
         self.rows += 1
         if self.rows == BLOCK_ROWS or time.perf_counter() - self.last_flush > self.flush_interval:
             self.flush()
@@ -146,7 +152,16 @@ class CsvRecorder:
 
     def flush(self) -> None:
         if self.rows:
-            lines = [",".join(map(repr, r)) for r in self.block[:self.rows].tolist()]
+            lines = []
+            width = self.block.shape[1]
+            for r, cols in zip(self.block[:self.rows].tolist(), self.row_cols):
+                if self.single or len(cols) == width:
+                    lines.append(",".join(map(repr, r)))
+                else:
+                    cells = [""] * width
+                    for i in cols:
+                        cells[i] = repr(r[i])
+                    lines.append(",".join(cells))
             self.file.write("\n".join(lines).replace("nan", "") + "\n")
             self.file.flush()
             self.rows = 0

@@ -176,6 +176,12 @@ class elevator_car(CosimSlave):
         big[:8, :] = a
         e = expm(big * self._h)
         self._lphi, self._lgam, self._la = e[:8, :8].copy(), e[:8, 8:].copy(), a
+        # one product per substep: [next state; shoe forces now] from [state; rails; loads]
+        step = np.zeros((16, 28))
+        step[:8, :8], step[:8, 8:] = self._lphi, self._lgam
+        step[8:, :24] = fm
+        self._lstep = step
+        self._lin = np.zeros(28)
 
     def exit_initialization_mode(self):
         self._dm = 0.0
@@ -240,9 +246,10 @@ class elevator_car(CosimSlave):
             # lateral: rails at the shoes now, then an exact step with them held
             self._rails_now(self.initial_position + x[2], x[3])
             self._moments[:2] = noise[1:]
-            self._lx = self._lphi @ self._lx + self._lgam @ np.concatenate(
-                (self._lat_u, self._moments))
-            self._lateral_forces()
+            lin = self._lin
+            lin[:8], lin[8:24], lin[24:] = self._lx, self._lat_u, self._moments
+            out = self._lstep @ lin
+            self._lx, self._shoe_f = out[:8], out[8:]
             normal = float(np.abs(self._shoe_f).sum())
             self._friction = -self.shoe_mu * normal * math.tanh(x[1] / 0.01)
             self._normal = normal
@@ -276,6 +283,7 @@ class elevator_car(CosimSlave):
         self.lateral_x, self.lateral_y = lx[0], lx[4]
         self.acc_x = acc[1] + hs * acc[3] - self.gravity * math.sin(lx[2])
         self.acc_y = acc[5] + hs * acc[7] - self.gravity * math.sin(lx[6])
+        self._lateral_forces()  # the shoes' forces on the state at the end of the step
         self.shoe_friction, self.shoe_normal = self._friction, getattr(self, "_normal", 0.0)
         for k, shoe in enumerate(SHOES):
             setattr(self, f"shoe_{shoe}_fx", float(self._shoe_f[k]))

@@ -75,6 +75,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(f"{plan.spec.name}: {plan.n_ticks} steps of {exp.step:g} s ({span:g} s simulated) "
           f"in {result.wall_time:.2f} s wall, {span / result.wall_time:.1f}x real time")
     print(f"results: {result.csv} ({len(plan.columns)} columns), sidecar {result.sidecar}")
+    if args.recording:
+        from .make_recording import write_recording
+
+        rec = write_recording(result.csv, Path(args.recording), rate=args.rate,
+                              gravity_included=args.gravity, noise_psd=args.sensor_noise,
+                              quantum=args.quantum, seed=plan.spec.experiment.seed,
+                              spec=plan.spec)
+        print(f"recording: {rec} ({args.rate:g} Hz, gravity "
+              f"{'included' if args.gravity else 'removed'}), sidecar {rec.with_suffix('.yaml')}")
     summary = _ride_summary(plan, result.csv)
     if summary is not None:
         from .ride import summary_lines
@@ -170,6 +179,14 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--set", action="append", default=[], metavar="C.P=V",
                    help="override a parameter, e.g. --set car.load=630")
     r.add_argument("--seed", type=int, default=None)
+    r.add_argument("--recording", default=None, metavar="OUT.csv",
+                   help="also write the car's sensor as a measured recording (with sidecar)")
+    r.add_argument("--rate", type=float, default=1000.0, help="recording sample rate, Hz")
+    r.add_argument("--gravity", action="store_true", help="recording: include gravity on z")
+    r.add_argument("--sensor-noise", type=float, default=0.0, metavar="PSD",
+                   help="recording: white sensor noise, one-sided PSD in (m/s²)²/Hz")
+    r.add_argument("--quantum", type=float, default=0.0,
+                   help="recording: quantisation step, m/s²")
     r.set_defaults(fn=cmd_run)
     i = sub.add_parser("info", help="variables of an FMU, or the plan of a spec")
     i.add_argument("target")

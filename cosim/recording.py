@@ -117,13 +117,15 @@ def _uniform(t: np.ndarray, data: dict[str, np.ndarray], where: str,
     if jitter > 0.05 and not gaps.size:
         warnings.append(f"{where}: irregular sampling (jitter {100 * jitter:.0f} % of the "
                         f"{1 / step:.1f} Hz rate); resampled")
-    grid = np.arange(t[0], t[-1] + 0.5 * step, step)
+    uniform = np.allclose(dt, step, rtol=1e-6, atol=0) and rows_with_acc.all()
+    # a uniformly sampled file keeps its samples (only missing cells are filled)
+    grid = t if uniform else np.arange(t[0], t[-1] + 0.5 * step, step)
     out = {}
     for name, v in data.items():
         ok = np.isfinite(v)
         if ok.sum() < 2:
             continue
-        out[name] = np.interp(grid, t[ok], v[ok])
+        out[name] = v.copy() if uniform and ok.all() else np.interp(grid, t[ok], v[ok])
     return grid, out
 
 

@@ -1,0 +1,135 @@
+"""The sim-to-real gap metric: one number, 0 for agreement, built from statistics of rides.
+
+Two rides of one elevator never match sample by sample, so the metric compares statistics,
+per channel and per ride phase (each ride's own phases, matched by name):
+- `band`: ln of the ratio of band RMS in third-octave bands, 0.5 Hz to 100 Hz (or to 0.4 of
+  the lower sample rate), from Welch PSDs; weight 1 per band; only in phases of 2 s or more
+  and bands with four cycles in the phase (shorter ones are too noisy to compare);
+- `p2p` and `a95`: ln of the ratio of max and A95 peak-to-peak (thesis filter); weight 2 each;
+- `lsd`: log-spectral distance of the PSDs, sqrt(mean((ln(Pa/Pb) / 2)²)) over 0.5..100 Hz (an
+  amplitude log-ratio, like the others); weight 4;
+- kinematic channels (position, velocity, motor_torque, where both rides have them): the RMS
+  difference over the ride after aligning the two in time (the lag maximising the velocity
+  correlation), divided by the first ride's RMS; weight 4.
+The total is the weighted RMS of all features. Floors keep logs finite: RMS and p2p below
+1e-5 m/s² count as 1e-5, PSDs below 1e-12 (m/s²)²/Hz as 1e-12.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.signal import welch
+
+from .analysis import AXES, filtered, kinematics
+from .recording import Ride
+from .ride import peak_to_peak
+
+WEIGHTS = {"band": 1.0, "p2p": 2.0, "a95": 2.0, "lsd": 4.0, "kinematic": 4.0}
+KINEMATIC = ("position", "velocity", "motor_torque")
+PHASES = ("jerk_in", "constant_acceleration", "jerk_out", "constant_speed", "deceleration")
+_RMS_FLOOR, _PSD_FLOOR = 1e-5, 1e-12
+MIN_SPECTRAL_S = 2.0  # phases shorter than this give p2p features only
+
+
+def third_octave_centres(lo: float = 0.5, hi: float = 100.0) -> np.ndarray:
+    n = np.arange(math.floor(10 * math.log10(lo)), math.ceil(10 * math.log10(hi)) + 1)
+    f = 10.0 ** (n / 10.0)
+    return f[(f >= lo * 0.99) & (f <= hi * 1.01)]
+
+
+@dataclass
+class Gap:
+    total: float
+    features: dict[tuple[str, str, str], float] = field(default_factory=dict)
+    weights: dict[tuple[str, str, str], float] = field(default_factory=dict)
+
+    def share(self, key: tuple[str, str, str]) -> float:
+        """This feature's share of the total (its weighted square over the sum)."""
+        den = sum(self.weights[k] * v * v for k, v in self.features.items())
+        return self.weights[key] * self.features[key] ** 2 / den if den else 0.0
+
+    def top(self, n: int = 10) -> list[tuple[tuple[str, str, str], float, float]]:
+        keys = sorted(self.features, key=self.share, reverse=True)[:n]
+        return [(k, self.features[k], self.share(k)) for k in keys]
+
+
+def _psd(x: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    nper = int(min(len(x), 2 ** int(math.log2(max(16.0, fs * 2)))))
+    return welch(x - np.mean(x), fs=fs, nperseg=nper)
+
+
+def _band_rms(f: np.ndarray, p: np.ndarray, centre: float) -> float:
+    lo, hi = centre * 2 ** (-1 / 6), centre * 2 ** (1 / 6)
+    m = (f >= lo) & (f < hi)
+    if m.sum() == 0:  # a band narrower than the resolution: the bin at its centre
+        return math.sqrt(max(np.interp(centre, f, p) * (hi - lo), 0.0))
+    return math.sqrt(float(np.sum(p[m])) * (f[1] - f[0]))
+
+
+def gap(a: Ride, b: Ride) -> Gap:
+    """The gap between ride a (say, measured) and ride b (simulated)."""
+    ka, kb = kinematics(a), kinematics(b)
+    hi = min(100.0, 0.4 * min(a.fs, b.fs))
+    centres = third_octave_centres(0.5, hi)
+    feats: dict[tuple[str, str, str], float] = {}
+    weights: dict[tuple[str, str, str], float] = {}
+
+    def put(key, value, w):
+        feats[key], weights[key] = float(value), w
+
+    for axis in AXES:
+        ya, yb = filtered(a, axis, "thesis"), filtered(b, axis, "thesis")
+        for phase in PHASES:
+            if phase not in ka["phases"] or phase not in kb["phases"]:
+                continue
+            (a0, a1), (b0, b1) = ka["phases"][phase], kb["phases"][phase]
+            ma, mb = (a.t >= a0) & (a.t <= a1), (b.t >= b0) & (b.t <= b1)
+            if ma.sum() < 16 or mb.sum() < 16:
+                continue
+            pa, pb = peak_to_peak(a.t[ma], ya[ma]), peak_to_peak(b.t[mb], yb[mb])
+            put((axis, phase, "p2p"), math.log(max(pa.max, _RMS_FLOOR) /
+                                               max(pb.max, _RMS_FLOOR)), WEIGHTS["p2p"])
+            put((axis, phase, "a95"), math.log(max(pa.a95, _RMS_FLOOR) /
+                                               max(pb.a95, _RMS_FLOOR)), WEIGHTS["a95"])
+            if min(a1 - a0, b1 - b0) < MIN_SPECTRAL_S:
+                continue  # too short for a spectrum worth comparing
+            fa, psa = _psd(a[axis][ma], a.fs)
+            fb, psb = _psd(b[axis][mb], b.fs)
+            for c in centres:
+                if c < 4.0 / min(a1 - a0, b1 - b0):  # four cycles in the phase at least
+                    continue
+                ra = max(_band_rms(fa, psa, c), _RMS_FLOOR)
+                rb = max(_band_rms(fb, psb, c), _RMS_FLOOR)
+                put((axis, phase, f"band_{c:.3g}Hz"), math.log(ra / rb), WEIGHTS["band"])
+            grid = np.linspace(max(0.5, 4.0 / min(a1 - a0, b1 - b0)), hi, 200)
+            la = np.log(np.maximum(np.interp(grid, fa, psa), _PSD_FLOOR))
+            lb = np.log(np.maximum(np.interp(grid, fb, psb), _PSD_FLOOR))
+            put((axis, phase, "lsd"), math.sqrt(float(np.mean((0.5 * (la - lb)) ** 2))),
+                WEIGHTS["lsd"])
+    for name in KINEMATIC:
+        va = ka["velocity"] if name == "velocity" else (a[name] if a.has(name) else None)
+        vb = kb["velocity"] if name == "velocity" else (b[name] if b.has(name) else None)
+        if va is None or vb is None:
+            continue
+        put((name, "ride", "rms_difference"), _aligned_difference(a, b, ka, kb, va, vb),
+            WEIGHTS["kinematic"])
+    num = sum(weights[k] * v * v for k, v in feats.items())
+    den = sum(weights.values())
+    return Gap(math.sqrt(num / den) if den else 0.0, feats, weights)
+
+
+def _aligned_difference(a, b, ka, kb, va, vb) -> float:
+    """RMS of (a - b) on a's grid after shifting b by the lag that best matches velocity."""
+    fs = min(a.fs, b.fs)
+    t = np.arange(0.0, min(a.t[-1], b.t[-1]), 1.0 / fs)
+    ua = np.interp(t, a.t, ka["velocity"])
+    ub = np.interp(t, b.t, kb["velocity"])
+    corr = np.correlate(ua - ua.mean(), ub - ub.mean(), mode="full")
+    lag = (int(np.argmax(corr)) - (len(t) - 1)) / fs
+    xa = np.interp(t, a.t, va)
+    xb = np.interp(t - lag, b.t, vb, left=vb[0], right=vb[-1])
+    scale = max(float(np.sqrt(np.mean(xa ** 2))), 1e-9)
+    return float(np.sqrt(np.mean((xa - xb) ** 2)) / scale)

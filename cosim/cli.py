@@ -9,6 +9,7 @@ from pathlib import Path
 from .build import BuildError, build, build_all
 from .fmu import FmuError, load_fmu_info, resolve
 from .graph import CheckError, Plan
+from .recording import RecordingError
 from .spec import SpecError
 
 
@@ -160,6 +161,26 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_gap(args: argparse.Namespace) -> int:
+    from .gap_report import run_gap
+
+    result = run_gap(Path(args.spec), Path(args.measured), Path(args.out), args.set,
+                     not args.no_figures)
+    print(result["summary"])
+    for w in result["warnings"]:
+        print(f"  warning: {w}")
+    for d in result["along_shaft_top"][:3]:
+        print(f"  along the shaft: {d['axis']} at {d['height_m']:.1f} m, "
+              f"ln(measured/simulated RMS) {d['log_rms_ratio']:+.2f}")
+    for d in result["lines"][:5]:
+        order = f", {d['order']:.2f} x f_rot" if "order" in d else ""
+        print(f"  line {d['axis']} {d['frequency_hz']:.2f} Hz only in the {d['in']} ride "
+              f"({d['amplitude_ratio']:.1f}x){order}")
+    print(f"wrote {Path(args.out) / 'gap.json'}" + ("" if args.no_figures else
+                                                    " and report.html"))
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -199,6 +220,13 @@ def parser() -> argparse.ArgumentParser:
     a.add_argument("--out", required=True, help="output folder")
     a.add_argument("--no-figures", action="store_true")
     a.set_defaults(fn=cmd_analyze)
+    gp = sub.add_parser("gap", help="where a measured ride and the model disagree")
+    gp.add_argument("--spec", required=True)
+    gp.add_argument("--measured", required=True)
+    gp.add_argument("--out", required=True)
+    gp.add_argument("--set", action="append", default=[], metavar="C.P=V")
+    gp.add_argument("--no-figures", action="store_true")
+    gp.set_defaults(fn=cmd_gap)
     g = sub.add_parser("graph", help="draw the connection graph (.png or .dot)")
     g.add_argument("spec")
     g.add_argument("--out", required=True)
@@ -217,7 +245,7 @@ def main(argv: list[str] | None = None) -> int:
         for line in problems:
             print(f"  {line}", file=sys.stderr)
         return 1
-    except (BuildError, FmuError, RuntimeError, OSError, ValueError) as exc:
+    except (BuildError, FmuError, RecordingError, RuntimeError, OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
 

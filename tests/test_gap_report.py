@@ -1,0 +1,94 @@
+"""`cosim gap` (sim-to-real gap issue, first part): planted differences are found where they
+were planted; bad input gets a clear message. The 'measured' rides are recordings made from
+the model (another noise seed) with one thing changed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+from elevator_helpers import SPECS
+
+from cosim.cli import main
+from cosim.gap_report import GapError, run_gap
+from cosim.make_recording import write_recording
+from cosim.recording import RecordingError
+from cosim.run import simulate
+from cosim.spec import load_spec
+
+E1 = SPECS / "elevator1.yaml"
+
+
+def _measured(tmp_path, name, sets, post=None):
+    res = simulate(E1, tmp_path / f"{name}_run.csv", overrides=sets, seed=11, stop_time=25.0)
+    rec = write_recording(res.csv, tmp_path / f"{name}.csv", rate=1000.0, seed=5,
+                          spec=load_spec(E1))
+    if post is not None:
+        post(rec)
+    return rec
+
+
+def test_shifted_floor_mode_is_found_in_the_vertical_high_bands(tmp_path):
+    rec = _measured(tmp_path, "floor", ["car.floor_frequency=75"])
+    r = run_gap(E1, rec, tmp_path / "out", figures=False)
+    assert r["gap"] > r["floor"]
+    top = r["top"][0]["where"]
+    assert top[0] == "acc_z" and (top[2] == "lsd" or top[2] in ("band_79.4Hz", "band_63.1Hz",
+                                                                 "band_100Hz"))
+    lines = [d for d in r["lines"] if d["axis"] == "acc_z"]
+    assert any(abs(d["frequency_hz"] - 87) < 3 and d["in"] == "simulated" for d in lines)
+
+
+def test_rail_bump_is_found_at_its_height(tmp_path):
+    bump = ["car.rail_bump_height=9.0", "car.rail_bump=0.002", "car.rail_bump_channel=1",
+            "car.rail_bump_length=0.2"]
+    rec = _measured(tmp_path, "bump", bump)
+    r = run_gap(E1, rec, tmp_path / "out", figures=True)
+    lateral = [d for d in r["along_shaft_top"] if d["axis"] == "acc_y"]
+    assert lateral, r["along_shaft_top"]
+    # the bump is met by the top and the bottom shoes: car floor at 9 - 2.55 and 9 - 0.05
+    assert min(abs(lateral[0]["height_m"] - h) for h in (6.45, 8.95)) <= 1.0
+    assert (tmp_path / "out" / "report.html").read_text().startswith("<html>")
+
+
+def test_supply_line_is_found_with_its_order(tmp_path):
+    def add_line(rec):
+        text = rec.read_text().splitlines()
+        head = text[1].split(",")
+        rows = np.array([[float(x) for x in line.split(",")] for line in text[2:]])
+        rows[:, head.index("acc_z")] += 0.03 * np.sin(2 * np.pi * 37.45 * rows[:, 0])
+        rec.write_text("\n".join(text[:2] + [",".join(repr(x) for x in r) for r in
+                                            rows.tolist()]) + "\n")
+
+    rec = _measured(tmp_path, "line", [], add_line)
+    r = run_gap(E1, rec, tmp_path / "out", figures=False)
+    line = next(d for d in r["lines"] if d["axis"] == "acc_z" and d["in"] == "measured")
+    assert line["frequency_hz"] == pytest.approx(37.45, abs=0.5)
+    assert line["order"] == pytest.approx(20.0, abs=0.3)  # 20 pole pairs x rotation
+    band = next(f for f in r["features"] if f["channel"] == "acc_z" and
+                f["phase"] == "constant_speed" and f["feature"] == "band_39.8Hz")
+    assert band["value"] > 0.5  # the measured band holds the line: e^0.5 = 1.6x the RMS
+
+
+def test_bad_input(tmp_path, capsys):
+    rec = _measured(tmp_path, "base", [])
+    side = yaml.safe_load(rec.with_suffix(".yaml").read_text())
+    side["run"]["to_floor"] = 12
+    bad = tmp_path / "far.csv"
+    bad.write_text(rec.read_text())
+    bad.with_suffix(".yaml").write_text(yaml.safe_dump(side))
+    with pytest.raises(GapError, match="floors 1..7"):
+        run_gap(E1, bad, tmp_path / "o1", figures=False)
+    del side["run"]["to_floor"]
+    bad.with_suffix(".yaml").write_text(yaml.safe_dump(side))
+    with pytest.raises(GapError, match="from_floor / run.to_floor"):
+        run_gap(E1, bad, tmp_path / "o2", figures=False)
+    nan = tmp_path / "holes.csv"
+    lines = rec.read_text().splitlines()
+    lines[500] = ",".join(["0.5"] + [""] * (len(lines[1].split(",")) - 1))
+    nan.write_text("\n".join(lines[:2] + [lines[2]] + [lines[3]] + ["0.0,1,2"]) + "\n")
+    with pytest.raises(RecordingError):
+        run_gap(E1, nan, tmp_path / "o3", figures=False)
+    assert main(["gap", "--spec", str(E1), "--measured", str(bad), "--out",
+                 str(tmp_path / "o4")]) == 1
+    assert "from_floor" in capsys.readouterr().err

@@ -162,11 +162,16 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def cmd_gap(args: argparse.Namespace) -> int:
-    from .gap_report import run_gap
+    from .gap_report import run_gaps
 
-    result = run_gap(Path(args.spec), Path(args.measured), Path(args.out), args.set,
-                     not args.no_figures)
+    result = run_gaps(Path(args.spec), [Path(m) for m in args.measured], Path(args.out),
+                      args.set, not args.no_figures)
     print(result["summary"])
+    for d in result["locking"]:
+        where = (f" at {d['height_m']:.1f} m" if "height_m" in d else
+                 f" at {d['time_after_start_s']:.1f} s after the start"
+                 if "time_after_start_s" in d else "")
+        print(f"  {d.get('axis', 'events')}: {d['verdict']}{where}")
     for w in result["warnings"]:
         print(f"  warning: {w}")
     for d in result["along_shaft_top"][:3]:
@@ -222,7 +227,9 @@ def parser() -> argparse.ArgumentParser:
     a.set_defaults(fn=cmd_analyze)
     gp = sub.add_parser("gap", help="where a measured ride and the model disagree")
     gp.add_argument("--spec", required=True)
-    gp.add_argument("--measured", required=True)
+    gp.add_argument("--measured", required=True, action="append",
+                    help="a recording; give two (up and down, or two speeds) to tell events "
+                         "locked to the shaft from events locked to time")
     gp.add_argument("--out", required=True)
     gp.add_argument("--set", action="append", default=[], metavar="C.P=V")
     gp.add_argument("--no-figures", action="store_true")

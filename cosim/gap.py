@@ -45,6 +45,7 @@ class Gap:
     total: float
     features: dict[tuple[str, str, str], float] = field(default_factory=dict)
     weights: dict[tuple[str, str, str], float] = field(default_factory=dict)
+    dropped: list[str] = field(default_factory=list)  # phases left out: gaps in a recording
 
     def share(self, key: tuple[str, str, str]) -> float:
         """This feature's share of the total (its weighted square over the sum)."""
@@ -76,6 +77,10 @@ def gap(a: Ride, b: Ride) -> Gap:
     centres = third_octave_centres(0.5, hi)
     feats: dict[tuple[str, str, str], float] = {}
     weights: dict[tuple[str, str, str], float] = {}
+    dropped: list[str] = []
+
+    def in_gap(ride: Ride, lo: float, hi: float) -> bool:
+        return any(g0 < hi and g1 > lo for g0, g1 in ride.gaps)
 
     def put(key, value, w):
         feats[key], weights[key] = float(value), w
@@ -86,6 +91,11 @@ def gap(a: Ride, b: Ride) -> Gap:
             if phase not in ka["phases"] or phase not in kb["phases"]:
                 continue
             (a0, a1), (b0, b1) = ka["phases"][phase], kb["phases"][phase]
+            if in_gap(a, a0, a1) or in_gap(b, b0, b1):
+                note = f"{phase}: left out (a gap of over 0.5 s in the samples)"
+                if note not in dropped:
+                    dropped.append(note)
+                continue
             ma, mb = (a.t >= a0) & (a.t <= a1), (b.t >= b0) & (b.t <= b1)
             if ma.sum() < 16 or mb.sum() < 16:
                 continue
@@ -118,7 +128,7 @@ def gap(a: Ride, b: Ride) -> Gap:
             WEIGHTS["kinematic"])
     num = sum(weights[k] * v * v for k, v in feats.items())
     den = sum(weights.values())
-    return Gap(math.sqrt(num / den) if den else 0.0, feats, weights)
+    return Gap(math.sqrt(num / den) if den else 0.0, feats, weights, dropped)
 
 
 def _aligned_difference(a, b, ka, kb, va, vb) -> float:

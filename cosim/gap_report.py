@@ -120,8 +120,9 @@ def along_shaft(measured: Ride, simulated: Ride, bin_m: float = 1.0) -> list[dic
                 continue
             ra = max(float(np.std(ya[sa])), 1e-5)
             rb = max(float(np.std(yb[sb])), 1e-5)
+            since = float(np.mean(measured.t[sa])) - pm["figures"]["start_s"]
             out.append({"axis": axis, "height_m": float(h + bin_m / 2),
-                        "log_rms_ratio": math.log(ra / rb)})
+                        "time_after_start_s": since, "log_rms_ratio": math.log(ra / rb)})
     return out
 
 
@@ -269,8 +270,11 @@ def run_gap(spec_path: Path, measured_path: Path, out: Path, sets: list[str] | N
                + (f"; most of it in {where}" if top else "")
                + (f"; clock offset {offset:+.2f} s removed" if abs(offset) > 1e-3 else ""))
     shaft_top = sorted(shaft, key=lambda d: -abs(d["log_rms_ratio"]))[:5]
+    if g.dropped:
+        summary += "; dropped: " + "; ".join(g.dropped)
     result = {"gap": g.total, "floor": floor, "summary": summary, "warnings":
-              measured.warnings + warnings, "clock_offset_s": offset, "overrides": overrides,
+              measured.warnings + warnings, "dropped": g.dropped,
+              "clock_offset_s": offset, "overrides": overrides,
               "features": [{"channel": k[0], "phase": k[1], "feature": k[2], "value": v,
                             "share": g.share(k)} for k, v in g.features.items()],
               "top": [{"where": list(k), "value": v, "share": s} for k, v, s in g.top(10)],
@@ -279,4 +283,56 @@ def run_gap(spec_path: Path, measured_path: Path, out: Path, sets: list[str] | N
     (out / "gap.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
     if figures:
         _report_html(out, result, measured, sims[0], g)
+    return result
+
+
+def locking(rides: list[dict], threshold: float = 0.3) -> list[dict]:
+    """Events (along-shaft bins where the measured RMS is e^threshold off the model's) seen in
+    two or more rides: locked to the shaft if they recur at one car height, to time if they
+    recur at one time after the start (rides in other directions or at other speeds)."""
+    if len(rides) < 2:
+        return [{"verdict": "one ride: whether events are locked to the shaft or to time "
+                            "needs rides in both directions or at two speeds"}]
+    events = [[d for d in r["along_shaft"] if abs(d["log_rms_ratio"]) > threshold]
+              for r in rides]
+    out = []
+    for e in events[0]:
+        for other in events[1:]:
+            same_axis = [d for d in other if d["axis"] == e["axis"]]
+            by_height = [d for d in same_axis if abs(d["height_m"] - e["height_m"]) < 0.75]
+            by_time = [d for d in same_axis
+                       if abs(d["time_after_start_s"] - e["time_after_start_s"]) < 0.75]
+            if by_height and not by_time:
+                out.append({"axis": e["axis"], "verdict": "locked to the shaft",
+                            "height_m": e["height_m"]})
+            elif by_time and not by_height:
+                out.append({"axis": e["axis"], "verdict": "locked to time",
+                            "time_after_start_s": e["time_after_start_s"]})
+    seen, unique = set(), []
+    for d in out:
+        key = (d["axis"], d["verdict"], round(d.get("height_m", d.get("time_after_start_s")))
+               if "height_m" in d or "time_after_start_s" in d else 0)
+        if key not in seen:
+            seen.add(key)
+            unique.append(d)
+    return unique
+
+
+def run_gaps(spec_path: Path, measured: list[Path], out: Path, sets: list[str] | None = None,
+             figures: bool = True) -> dict:
+    """`cosim gap` over one or more rides of one elevator; with several, event locking."""
+    if len(measured) == 1:
+        result = run_gap(spec_path, measured[0], out, sets, figures)
+        result["locking"] = locking([result])
+    else:
+        results = [run_gap(spec_path, m, out / Path(m).stem, sets, figures) for m in measured]
+        result = {"rides": {Path(m).stem: r for m, r in zip(measured, results)},
+                  "locking": locking(results),
+                  "summary": "; ".join(f"{Path(m).stem}: {r['summary']}"
+                                       for m, r in zip(measured, results)),
+                  "warnings": [w for r in results for w in r["warnings"]],
+                  "along_shaft_top": results[0]["along_shaft_top"],
+                  "lines": results[0]["lines"]}
+        out.mkdir(parents=True, exist_ok=True)
+    (out / "gap.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
     return result

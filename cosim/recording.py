@@ -45,6 +45,7 @@ class Ride:
     source: str
     meta: dict = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    gaps: list[tuple[float, float]] = field(default_factory=list)  # filled stretches > 0.5 s
 
     @property
     def fs(self) -> float:
@@ -96,8 +97,8 @@ def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
     return header, np.array(rows, dtype=float)
 
 
-def _uniform(t: np.ndarray, data: dict[str, np.ndarray], where: str,
-             warnings: list[str]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def _uniform(t: np.ndarray, data: dict[str, np.ndarray], where: str, warnings: list[str],
+             long_gaps: list | None = None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Resample every channel onto a grid at the median sample rate; report the gaps."""
     dt = np.diff(t)
     if np.any(dt <= 0):
@@ -113,6 +114,9 @@ def _uniform(t: np.ndarray, data: dict[str, np.ndarray], where: str,
         longest = float(np.max(np.diff(tt)[gaps]))
         warnings.append(f"{where}: {gaps.size} gaps in the samples (longest {longest:.3f} s, "
                         f"first at {tt[gaps[0]]:.3f} s); filled by linear interpolation")
+        if long_gaps is not None:
+            long_gaps.extend((float(tt[i] - t[0]), float(tt[i + 1] - t[0])) for i in gaps
+                             if tt[i + 1] - tt[i] > 0.5)
     jitter = float(np.std(np.diff(tt)) / step)
     if jitter > 0.05 and not gaps.size:
         warnings.append(f"{where}: irregular sampling (jitter {100 * jitter:.0f} % of the "
@@ -185,14 +189,15 @@ def _finish(t, data, direction, gravity, source, meta, warnings, where) -> Ride:
         if c not in data or not np.isfinite(data[c]).any():
             raise RecordingError(f"{where}: no {c} column (needed: time, acc_x, acc_y, acc_z; "
                                  "map other names with the sidecar's columns:)")
-    t, ch = _uniform(np.asarray(t, float), data, where, warnings)
+    long_gaps: list = []
+    t, ch = _uniform(np.asarray(t, float), data, where, warnings, long_gaps)
     acc = np.column_stack([ch["acc_x"], ch["acc_y"], ch["acc_z"]])
     if gravity:
         acc = _level(t, acc, where, warnings)
     ch["acc_x"], ch["acc_y"], ch["acc_z"] = acc[:, 0], acc[:, 1], acc[:, 2]
     if direction not in ("up", "down", "none"):
         raise RecordingError(f"{where}: run.direction: {direction!r} (valid: up, down, none)")
-    return Ride(t - t[0], ch, direction, source, meta, warnings)
+    return Ride(t - t[0], ch, direction, source, meta, warnings, long_gaps)
 
 
 def _read_measured(path: Path, side: dict) -> Ride:

@@ -49,3 +49,28 @@ def test_floor_and_monotonic_growth(two_seeds):
     (axis, phase, feature), _, share = gap(a, c).top(1)[0]
     assert axis == "acc_z" and feature in ("band_39.8Hz", "band_31.6Hz", "lsd", "p2p")
     assert share > 0.05
+
+
+def test_a_gap_in_the_samples_drops_its_phase(two_seeds, tmp_path):
+    """A recording with 2 s missing at constant speed: that phase is left out and said so;
+    the rest is compared."""
+    import numpy as np
+
+    from cosim.recording import read_ride
+
+    a, b = two_seeds
+    t = a.t
+    keep = ~((t > 10.0) & (t < 12.0))
+    path = tmp_path / "holey.csv"
+    cols = ["acc_x", "acc_y", "acc_z", "velocity"]
+    rows = np.column_stack([t[keep]] + [a[c][keep] for c in cols])
+    path.write_text("time," + ",".join(cols) + "\n" + "\n".join(
+        ",".join(repr(x) for x in r) for r in rows.tolist()) + "\n")
+    path.with_suffix(".yaml").write_text("run: {direction: down}\n"
+                                         "sensor: {gravity_included: false}\n")
+    holey = read_ride(path)
+    assert holey.gaps and any("gaps" in w for w in holey.warnings)
+    g = gap(holey, b)
+    assert g.dropped == ["constant_speed: left out (a gap of over 0.5 s in the samples)"]
+    assert not any(k[1] == "constant_speed" for k in g.features)
+    assert any(k[1] == "deceleration" for k in g.features)

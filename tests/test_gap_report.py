@@ -22,7 +22,7 @@ E1 = SPECS / "elevator1.yaml"
 def _measured(tmp_path, name, sets, post=None):
     res = simulate(E1, tmp_path / f"{name}_run.csv", overrides=sets, seed=11, stop_time=25.0)
     rec = write_recording(res.csv, tmp_path / f"{name}.csv", rate=1000.0, seed=5,
-                          spec=load_spec(E1))
+                          spec=load_spec(E1, sets))
     if post is not None:
         post(rec)
     return rec
@@ -92,3 +92,50 @@ def test_bad_input(tmp_path, capsys):
     assert main(["gap", "--spec", str(E1), "--measured", str(bad), "--out",
                  str(tmp_path / "o4")]) == 1
     assert "from_floor" in capsys.readouterr().err
+
+
+def test_events_locked_to_the_shaft_or_to_time(tmp_path):
+    """An up and a down ride, each with a rail bump at 9 m (shaft) and a burst 6 s after the
+    start (time, say a door operator): the bump recurs at one car height, the burst at one
+    time."""
+    from cosim.gap_report import run_gaps
+
+    bump = ["car.rail_bump_height=9.0", "car.rail_bump=0.002", "car.rail_bump_channel=1",
+            "car.rail_bump_length=0.2"]
+
+    def burst(rec):
+        text = rec.read_text().splitlines()
+        head = text[1].split(",")
+        rows = np.array([[float(x) for x in line.split(",")] for line in text[2:]])
+        v = rows[:, head.index("velocity")]
+        start = rows[np.argmax(np.abs(v) > 0.002), 0]
+        t = rows[:, 0] - start - 6.0
+        rows[:, head.index("acc_y")] += 0.2 * np.exp(-(t / 0.15) ** 2) * np.sin(40 * t)
+        rec.write_text("\n".join(text[:2] + [",".join(repr(x) for x in r) for r in
+                                            rows.tolist()]) + "\n")
+
+    up = ["controller.start_floor=1", "controller.target_floor=7", "car.initial_position=0.0",
+          "hoisting.initial_position=0.0"]
+    rides = [_measured(tmp_path, "down", bump, burst), _measured(tmp_path, "up", bump + up,
+                                                                burst)]
+    r = run_gaps(E1, rides, tmp_path / "out", figures=False)
+    verdicts = [d for d in r["locking"] if d.get("axis") == "acc_y"]
+    shaft = [d for d in verdicts if d["verdict"] == "locked to the shaft"]
+    timed = [d for d in verdicts if d["verdict"] == "locked to time"]
+    assert any(min(abs(d["height_m"] - h) for h in (6.45, 8.95)) <= 1.0 for d in shaft), r
+    assert any(abs(d["time_after_start_s"] - 6.0) <= 1.0 for d in timed), r
+
+
+def test_sidecar_naming_another_elevator_is_reported(tmp_path):
+    from cosim.gap_report import reproduction
+    from cosim.recording import Ride
+
+    t = np.arange(0, 1, 0.01)
+    ride = Ride(t, {a: 0 * t for a in ("acc_x", "acc_y", "acc_z")}, "down", "measured",
+                {"elevator": "elevator9", "run": {"from_floor": 7, "to_floor": 1},
+                 "load_kg": 120})
+    sets, warnings, stop = reproduction(E1, ride, ["constants.load=90"])
+    assert any("names elevator 'elevator9'" in w for w in warnings)
+    assert any("--set constants.load=90 wins" in w for w in warnings)
+    assert "constants.load=90" in sets and "controller.start_floor=7" in sets
+    assert stop > 20.0

@@ -11,7 +11,9 @@ per channel and per ride phase (each ride's own phases, matched by name):
 - kinematic channels (position, velocity, motor_torque, where both rides have them): the RMS
   difference over the ride after aligning the two in time (the lag maximising the velocity
   correlation), divided by the first ride's RMS; weight 4.
-The total is the weighted RMS of all features. Floors keep logs finite: RMS and p2p below
+The total is the weighted RMS of all features. Report it beside the noise floor G_floor (the
+gap between two simulations that differ only in their noise seed), and a change's effect as
+`shrink` = (G_before - G_after) / (G_before - G_floor). Floors keep logs finite: RMS and p2p below
 1e-5 m/s² count as 1e-5, PSDs below 1e-12 (m/s²)²/Hz as 1e-12.
 """
 
@@ -143,3 +145,11 @@ def _aligned_difference(a, b, ka, kb, va, vb) -> float:
     xb = np.interp(t - lag, b.t, vb, left=vb[0], right=vb[-1])
     scale = max(float(np.sqrt(np.mean(xa ** 2))), 1e-9)
     return float(np.sqrt(np.mean((xa - xb) ** 2)) / scale)
+
+
+def shrink(before: float, after: float, floor: float) -> float:
+    """How far a change closed the gap: (G_before - G_after) / (G_before - G_floor); 1 means
+    down to the noise floor, 0 no change, negative worse."""
+    if before <= floor:
+        return 0.0
+    return (before - after) / (before - floor)

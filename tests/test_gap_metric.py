@@ -74,3 +74,10 @@ def test_a_gap_in_the_samples_drops_its_phase(two_seeds, tmp_path):
     assert g.dropped == ["constant_speed: left out (a gap of over 0.5 s in the samples)"]
     assert not any(k[1] == "constant_speed" for k in g.features)
     assert any(k[1] == "deceleration" for k in g.features)
+
+
+def test_shrink_is_relative_to_the_floor():
+    from cosim.gap import shrink
+
+    assert shrink(1.0, 0.2, 0.2) == 1.0 and shrink(1.0, 1.0, 0.2) == 0.0
+    assert shrink(1.0, 0.6, 0.2) == pytest.approx(0.5) and shrink(0.1, 0.05, 0.2) == 0.0

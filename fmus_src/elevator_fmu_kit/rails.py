@@ -68,28 +68,6 @@ class Rails:
     def add_bump(self, height: float, size: float, length: float, channel: int) -> None:
         self.features.append(("bump", height, size, channel, length))
 
-    def _fold(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Height inside the measured range, and +-1 for the slope's direction."""
-        period = 2 * self.length
-        zz = np.mod(np.abs(z - self.z0), period)
-        up = zz <= self.length
-        sign = np.where(up, 1.0, -1.0) * np.where(z >= self.z0, 1.0, -1.0)
-        return np.where(up, zz, period - zz), sign
-
-    def at(self, z: np.ndarray, channels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Offsets and slopes at heights z (one per shoe) in the given channels."""
-        r = np.zeros(len(z))
-        s = np.zeros(len(z))
-        if self.values is not None:
-            zz, sign = self._fold(z)
-            i = np.minimum((zz / self.dz).astype(int), len(self.values) - 2)
-            w = zz / self.dz - i
-            v0, v1 = self.values[i, channels], self.values[i + 1, channels]
-            r = v0 + w * (v1 - v0)
-            s = sign * (self.slopes[i, channels] * (1 - w) + self.slopes[i + 1, channels] * w)
-        f_r, f_s = self._features(z, channels)
-        return r + f_r, s + f_s
-
     def _features(self, z: np.ndarray, channels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         r = np.zeros(len(z))
         s = np.zeros(len(z))

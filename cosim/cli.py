@@ -186,6 +186,21 @@ def cmd_gap(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_effects(args: argparse.Namespace) -> int:
+    from .effects import load_catalogue
+
+    effects = load_catalogue(Path(args.catalogue))
+    for name, e in effects.items():
+        print(f"{name} [{e['status']}]: {e['what']}")
+        for param, d in (e.get("parameters") or {}).items():
+            print(f"    {param} [{d['unit']}]: neutral {d['neutral']}, bounds {d['bounds']}")
+        print(f"    signature: {e['signature']}")
+        print(f"    observability: {e['observability']}")
+        for other, why in (e.get("confusable") or {}).items():
+            print(f"    confusable with {other}: {why}")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -225,6 +240,10 @@ def parser() -> argparse.ArgumentParser:
     a.add_argument("--out", required=True, help="output folder")
     a.add_argument("--no-figures", action="store_true")
     a.set_defaults(fn=cmd_analyze)
+    ef = sub.add_parser("effects", help="the catalogue of unmodelled effects")
+    ef.add_argument("--catalogue", default=str(Path(__file__).resolve().parent.parent /
+                                               "system_specs" / "effects.yaml"))
+    ef.set_defaults(fn=cmd_effects)
     gp = sub.add_parser("gap", help="where a measured ride and the model disagree")
     gp.add_argument("--spec", required=True)
     gp.add_argument("--measured", required=True, action="append",

@@ -1,0 +1,40 @@
+"""The catalogue of unmodelled effects (`system_specs/effects.yaml`), read and checked."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .yamlsrc import YamlError, load_yaml, plain
+
+CATALOGUE = Path(__file__).resolve().parent.parent / "system_specs" / "effects.yaml"
+_KEYS = {"what", "status", "parameters", "signature", "observability", "confusable"}
+STATUS = ("in the FMUs", "to build")
+
+
+def load_catalogue(path: Path = CATALOGUE) -> dict[str, dict]:
+    """Effects by name; every problem (file, line, key) at once."""
+    try:
+        data = load_yaml(path)
+    except YamlError as exc:
+        raise ValueError(str(exc)) from None
+    if not isinstance(data, dict) or not isinstance(data.get("effects"), dict):
+        raise ValueError(f"{path}: expected a mapping with `effects:`")
+    problems = []
+    effects = data["effects"]
+    for name, e in effects.items():
+        where = effects.where(name)
+        if not isinstance(e, dict):
+            problems.append(f"{where}: effects.{name}: expected a mapping")
+            continue
+        missing = _KEYS - set(e)
+        if missing:
+            problems.append(f"{where}: effects.{name}: missing {', '.join(sorted(missing))}")
+        if e.get("status") not in STATUS:
+            problems.append(f"{where}: effects.{name}.status: {e.get('status')!r} (valid: "
+                            f"{', '.join(STATUS)})")
+        for other in e.get("confusable") or {}:
+            if other not in effects and other != "guide_shoe_stiffness":
+                problems.append(f"{where}: effects.{name}.confusable: no effect {other!r}")
+    if problems:
+        raise ValueError("\n".join(problems))
+    return plain(effects)

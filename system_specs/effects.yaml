@@ -1,0 +1,145 @@
+# The catalogue of unmodelled effects (issue: effects catalogue). Each effect is physics in
+# the FMUs, set by parameters; at its neutral value the run is the nominal run.
+# status: "in the FMUs" (the parameters exist and act) or "to build" (named here, not yet
+# physics: the diagnosis must not offer it until it is).
+# parameters: spec parameter (component.parameter or constants.name) -> unit, neutral value,
+# bounds. signature: where it shows. observability: what makes it visible; confusable: what
+# else looks like it, and what tells them apart.
+effects:
+  rail_misalignment:
+    what: The guide rails are straighter or more crooked than the profile modelled, per axis.
+    status: in the FMUs
+    parameters:
+      car.rail_scale_x: {unit: "1", neutral: 0.7, bounds: [0.0, 3.0]}
+      car.rail_scale_y: {unit: "1", neutral: 0.4, bounds: [0.0, 3.0]}
+    signature: lateral acc_x / acc_y at constant speed, 0.5-10 Hz, locked to shaft position
+    observability: accelerations of one run; up and down runs show it at the same heights
+    confusable: {guide_shoe_stiffness: "stiffness scales all lateral bands; misalignment follows the rail joints every 2.5 m"}
+  rail_joint_step:
+    what: A step offset between two rail sections at one joint.
+    status: in the FMUs
+    parameters:
+      car.rail_step_height: {unit: m, neutral: -1.0e9, bounds: [0.0, 75.0]}
+      car.rail_step: {unit: m, neutral: 0.0, bounds: [-0.003, 0.003]}
+      car.rail_step_channel: {unit: "1", neutral: 1, bounds: [0, 3]}
+    signature: a lateral transient when the top and then the bottom shoes pass, 2.5 m apart
+    observability: accelerations, up and down runs (locked to the same heights)
+    confusable: {flat_roller: "a flat roller repeats every roller revolution, a step once per pass"}
+  sheave_eccentricity:
+    what: Radial run-out of the traction sheave, once per sheave revolution (1.87 Hz at 1 m/s).
+    status: to build
+    parameters: {}
+    signature: vertical acc_z and motor torque at the rotation frequency, locked to time at constant speed
+    observability: accelerations at constant speed; motor torque; two speeds move the line
+    confusable: {supply_torque_ripple: "the ripple sits at 20x the rotation frequency"}
+  supply_torque_ripple:
+    what: Air-gap torque harmonic at the supply frequency (pole pairs x rotation) and its 2nd harmonic.
+    status: to build
+    parameters: {}
+    signature: lines at 37.45 and 74.9 Hz (1 m/s) in drive.torque, then acc_z; scale with speed
+    observability: acc_z at constant speed; motor torque if recorded
+    confusable: {slot_torque_ripple: "slot lines sit at 36x rotation, supply at 20x"}
+  slot_torque_ripple:
+    what: Cogging / slot harmonic of the torque (slots x rotation).
+    status: to build
+    parameters: {}
+    signature: a line at 67.4 Hz at 1 m/s in drive.torque and acc_z
+    observability: acc_z at constant speed
+    confusable: {floor_mode: "the slot line moves with speed, the floor mode does not"}
+  rope_stiffness:
+    what: The ropes' axial stiffness differs (ageing; the thesis' 0.6 near the lowest floor).
+    status: in the FMUs
+    parameters:
+      hoisting.rope_factor: {unit: "1", neutral: 1.0, bounds: [0.4, 1.5]}
+    signature: the car's vertical mode (4.6-7.8 Hz along the shaft) shifts by sqrt(factor)
+    observability: acc_z, standstill loading or jerk phases; stronger near the bottom (long ropes)
+    confusable: {floor_mode: "the floor mode is near 80-100 Hz, the rope mode below 10 Hz"}
+  floor_mode:
+    what: The floor's local eigenfrequency and damping differ.
+    status: in the FMUs
+    parameters:
+      car.floor_frequency: {unit: Hz, neutral: 87.0, bounds: [60.0, 120.0]}
+      car.floor_damping_ratio: {unit: "1", neutral: 0.03, bounds: [0.005, 0.2]}
+    signature: the acc_z peak near 80-100 Hz moves or widens; does not move with speed
+    observability: acc_z at 250 Hz or more sampling
+    confusable: {slot_torque_ripple: "moves with speed"}
+  motor_mount_stiffness:
+    what: The bed-plate / motor mount is stiffer or softer (shifts the ~24 Hz mode).
+    status: in the FMUs
+    parameters:
+      hoisting.mount_stiffness: {unit: N/m, neutral: 4.8e6, bounds: [1.0e6, 2.0e7]}
+    signature: the acc_z peak near 24 Hz moves as the square root of the stiffness
+    observability: acc_z, any run
+    confusable: {}
+  guide_shoe_friction:
+    what: Friction between shoes and rails (lack of lubrication).
+    status: in the FMUs
+    parameters:
+      car.shoe_mu: {unit: "1", neutral: 0.05, bounds: [0.0, 0.4]}
+    signature: motor torque offset at constant speed, opposite in up and down runs
+    observability: motor torque, up and down runs; not visible in accelerations alone
+    confusable: {counterweight_mass: "a counterweight offset has the same sign up and down"}
+  roller_preload:
+    what: Initial compression of the roller guides (1 mm in reality), with loss of contact when exceeded.
+    status: to build
+    parameters: {}
+    signature: lateral stiffness changes where the rollers lose contact; friction loads
+    observability: accelerations and motor torque
+    confusable: {guide_shoe_friction: "preload raises friction in both directions and changes lateral bands"}
+  shoe_clearance:
+    what: Clearance of sliding shoes (1 mm in x), with contact impacts.
+    status: to build
+    parameters: {}
+    signature: lateral impacts, broadband, where the rail deviation exceeds the clearance
+    observability: accelerations
+    confusable: {rail_joint_step: "clearance impacts follow the rail shape, not single joints"}
+  flat_roller:
+    what: A flat spot on one guide roller, an impulse once per roller revolution, v / (pi d); about 72 mm explains 4.45 Hz.
+    status: to build
+    parameters: {}
+    signature: a lateral line at v / (pi d) and harmonics, locked to time at constant speed
+    observability: accelerations at two speeds (the line moves with speed)
+    confusable: {rail_joint_step: "a step is once per pass, the flat roller periodic"}
+  brake_torque:
+    what: The brake holds with another torque (number of pads).
+    status: in the FMUs
+    parameters:
+      safety.brake1_torque: {unit: N.m, neutral: 350.0, bounds: [0.0, 800.0]}
+      safety.brake2_torque: {unit: N.m, neutral: 350.0, bounds: [0.0, 800.0]}
+    signature: buffer runs and emergency stops; the stop distance and the rebound
+    observability: buffer run, emergency stop with position and velocity
+    confusable: {}
+  load_imbalance:
+    what: The in-car load sits off centre, tilting the car and preloading the shoes.
+    status: in the FMUs
+    parameters:
+      car.load_offset_x: {unit: m, neutral: 0.0, bounds: [-0.5, 0.5]}
+      car.load_offset_y: {unit: m, neutral: 0.0, bounds: [-0.5, 0.5]}
+    signature: static lateral offsets of g sin(tilt) at standstill; more shoe friction
+    observability: accelerations at standstill (DC sensor); motor torque
+    confusable: {sensor_tilt: "load tilt changes with the load, a tilted sensor does not"}
+  counterweight_mass:
+    what: The counterweight mass differs (balancing ratio).
+    status: in the FMUs
+    parameters:
+      constants.balance: {unit: "1", neutral: 0.3333333333333333, bounds: [0.2, 0.6]}
+    signature: motor torque offset, the same sign up and down; vertical p2p least near 50 %
+    observability: motor torque; several loads
+    confusable: {guide_shoe_friction: "friction changes sign with direction"}
+  profile_mismatch:
+    what: The drive's real speed, acceleration and jerk differ from the nominal profile.
+    status: in the FMUs
+    parameters:
+      constants.speed: {unit: m/s, neutral: 1.0, bounds: [0.3, 2.0]}
+      constants.acceleration: {unit: m/s2, neutral: 0.5, bounds: [0.2, 1.2]}
+      constants.jerk: {unit: m/s3, neutral: 0.64, bounds: [0.3, 2.0]}
+    signature: "kinematics: ride time, phase durations, acc_z plateaus"
+    observability: acceleration alone (integrated), position and velocity where recorded
+    confusable: {}
+  sensor_tilt:
+    what: The accelerometer is mounted tilted on the floor (gravity leaks into the lateral axes).
+    status: to build
+    parameters: {}
+    signature: constant lateral offsets of g sin(tilt) at standstill, the same at every load
+    observability: DC accelerometer at standstill, two loads
+    confusable: {load_imbalance: "load tilt changes with the load"}

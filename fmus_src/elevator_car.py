@@ -75,6 +75,8 @@ class elevator_car(CosimSlave):
         r("shoe_cy", "parameter", "N.s/m", 700.0)
         r("shoe_mu", "parameter", "1", 0.05, "friction coefficient along the rail")
         r("load_offset_x", "parameter", "m", 0.0, "in-car load's centre from the car axis")
+        r("sensor_tilt_x", "parameter", "rad", 0.0, "accelerometer mounted tilted (top to +x)")
+        r("sensor_tilt_y", "parameter", "rad", 0.0, "accelerometer mounted tilted (top to +y)")
         r("load_offset_y", "parameter", "m", 0.0)
         self.string("rail_file", "parameter", "", "misalignment profile (CSV); empty: straight")
         r("rail_scale_x", "parameter", "1", 1.0)
@@ -281,8 +283,10 @@ class elevator_car(CosimSlave):
         hs = -self.com_height
         self.tilt_x, self.tilt_y = lx[2], lx[6]
         self.lateral_x, self.lateral_y = lx[0], lx[4]
-        self.acc_x = acc[1] + hs * acc[3] - self.gravity * math.sin(lx[2])
-        self.acc_y = acc[5] + hs * acc[7] - self.gravity * math.sin(lx[6])
+        tx = lx[2] + self.sensor_tilt_x if self.sensor_tilt_x else lx[2]  # neutral: as is
+        ty = lx[6] + self.sensor_tilt_y if self.sensor_tilt_y else lx[6]
+        self.acc_x = acc[1] + hs * acc[3] - self.gravity * math.sin(tx)
+        self.acc_y = acc[5] + hs * acc[7] - self.gravity * math.sin(ty)
         self._lateral_forces()  # the shoes' forces on the state at the end of the step
         self.shoe_friction, self.shoe_normal = self._friction, getattr(self, "_normal", 0.0)
         for k, shoe in enumerate(SHOES):

@@ -34,6 +34,11 @@ class elevator_drive(CosimSlave):
         r("current_bandwidth", "parameter", "Hz", 300.0)
         r("control_rate", "parameter", "Hz", 10000.0)
         r("torque_off_at", "parameter", "s", -1.0, "drive loses its torque from then (< 0: never)")
+        # effects (neutral 0): air-gap torque harmonics of a real machine, as fractions of the
+        # current torque's magnitude plus a fixed part, at p, 2p and slots x the rotor angle
+        r("ripple_supply", "parameter", "N.m", 0.0, "amplitude at pole pairs x rotation")
+        r("ripple_supply2", "parameter", "N.m", 0.0, "amplitude at 2 x pole pairs x rotation")
+        r("ripple_slot", "parameter", "N.m", 0.0, "amplitude at slots x rotation")
         r("torque_ref", "input", "N.m", 0.0)
         r("speed", "input", "rad/s", 0.0, "rotor mechanical speed")
         r("sto", "input", "1", 0.0, "safe torque off when >= 0.5")
@@ -46,6 +51,7 @@ class elevator_drive(CosimSlave):
         r("p_elec", "output", "W", 0.0, "electrical input power 1.5 (u_d i_d + u_q i_q)")
         r("p_cu", "output", "W", 0.0, "copper losses 1.5 R (i_d^2 + i_q^2)")
         r("p_mech", "output", "W", 0.0, "mechanical power T w_m")
+        r("rotor_angle", "output", "rad", 0.0, "mechanical rotor angle (integrated speed)")
 
     def exit_initialization_mode(self):
         wc = 2 * math.pi * self.current_bandwidth
@@ -56,9 +62,11 @@ class elevator_drive(CosimSlave):
         self._eq = math.exp(-self.R * self._h / self.Lq)
         self._int_d = self._int_q = 0.0
         self._umax = self.U_dc / math.sqrt(3.0)
+        self._ripple = bool(self.ripple_supply or self.ripple_supply2 or self.ripple_slot)
 
     def do_step(self, t, dt):
         p, R, Ld, Lq, psi = self.pole_pairs, self.R, self.Ld, self.Lq, self.psi
+        self.rotor_angle += self.speed * dt
         off = self.sto >= 0.5 or (0.0 <= self.torque_off_at <= t)
         if off:
             self.i_d = self.i_q = self.u_d = self.u_q = 0.0
@@ -96,6 +104,11 @@ class elevator_drive(CosimSlave):
             pcu += 1.5 * R * (i_d * i_d + i_q * i_q)
         self.i_d, self.i_q, self.u_d, self.u_q = i_d, i_q, u_d, u_q
         self.torque = 1.5 * p * (psi * i_q + (Ld - Lq) * i_d * i_q)
+        if self._ripple:
+            th = self.rotor_angle
+            self.torque += (self.ripple_supply * math.sin(p * th)
+                            + self.ripple_supply2 * math.sin(2 * p * th)
+                            + self.ripple_slot * math.sin(self.slots * th))
         self.p_elec, self.p_cu = pe / n, pcu / n
         self.p_mech = self.torque * self.speed
         return True

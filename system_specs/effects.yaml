@@ -34,15 +34,18 @@ effects:
     confusable: {supply_torque_ripple: "the ripple sits at 20x the rotation frequency"}
   supply_torque_ripple:
     what: Air-gap torque harmonic at the supply frequency (pole pairs x rotation) and its 2nd harmonic.
-    status: to build
-    parameters: {}
+    status: in the FMUs
+    parameters:
+      drive.ripple_supply: {unit: N.m, neutral: 0.0, bounds: [0.0, 30.0]}
+      drive.ripple_supply2: {unit: N.m, neutral: 0.0, bounds: [0.0, 30.0]}
     signature: lines at 37.45 and 74.9 Hz (1 m/s) in drive.torque, then acc_z; scale with speed
     observability: acc_z at constant speed; motor torque if recorded
     confusable: {slot_torque_ripple: "slot lines sit at 36x rotation, supply at 20x"}
   slot_torque_ripple:
     what: Cogging / slot harmonic of the torque (slots x rotation).
-    status: to build
-    parameters: {}
+    status: in the FMUs
+    parameters:
+      drive.ripple_slot: {unit: N.m, neutral: 0.0, bounds: [0.0, 30.0]}
     signature: a line at 67.4 Hz at 1 m/s in drive.torque and acc_z
     observability: acc_z at constant speed
     confusable: {floor_mode: "the slot line moves with speed, the floor mode does not"}
@@ -138,8 +141,10 @@ effects:
     confusable: {}
   sensor_tilt:
     what: The accelerometer is mounted tilted on the floor (gravity leaks into the lateral axes).
-    status: to build
-    parameters: {}
+    status: in the FMUs
+    parameters:
+      car.sensor_tilt_x: {unit: rad, neutral: 0.0, bounds: [-0.05, 0.05]}
+      car.sensor_tilt_y: {unit: rad, neutral: 0.0, bounds: [-0.05, 0.05]}
     signature: constant lateral offsets of g sin(tilt) at standstill, the same at every load
     observability: DC accelerometer at standstill, two loads
     confusable: {load_imbalance: "load tilt changes with the load"}

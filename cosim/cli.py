@@ -98,6 +98,7 @@ def _ride_summary(plan: Plan, csv: Path):
     """The ride summary, where the system has the elevator's car (and controller) outputs."""
     import numpy as np
 
+    from .report import landings_of
     from .results import read_results
     from .ride import ride_summary
 
@@ -109,11 +110,8 @@ def _ride_summary(plan: Plan, csv: Path):
     pos = res["car.position"][rows]
     if rows.sum() < 1000 or np.ptp(pos) < 0.1:  # not a ride: standstill or a short test
         return None
-    landings = None
-    ctrl = plan.spec.components.get("controller")
-    if ctrl is not None and "landings" in ctrl.parameters:
-        landings = [float(x) for x in str(ctrl.parameters["landings"]).replace(",", " ").split()]
-    return ride_summary(res.time[rows], *(res[n][rows] for n in names), landings=landings)
+    return ride_summary(res.time[rows], *(res[n][rows] for n in names),
+                        landings=landings_of(plan.spec))
 
 
 def cmd_info(args: argparse.Namespace) -> int:

@@ -20,6 +20,7 @@ from scipy.signal import find_peaks, welch
 from .analysis import AXES, filtered, kinematics
 from .gap import Gap, gap
 from .recording import Ride, read_ride
+from .report import landings_of
 from .run import simulate
 from .spec import load_spec
 
@@ -29,11 +30,11 @@ class GapError(ValueError):
 
 
 def _landings(spec) -> list[float]:
-    ctrl = spec.components.get("controller")
-    if ctrl is None or "landings" not in ctrl.parameters:
+    floors = landings_of(spec)
+    if not floors:
         raise GapError(f"{spec.file}: the spec has no controller with landings: it cannot "
                        "reproduce a ride")
-    return [float(x) for x in str(ctrl.parameters["landings"]).replace(",", " ").split()]
+    return floors
 
 
 def reproduction(spec_path: Path, ride: Ride, sets: list[str]) -> tuple[list[str], list[str],
@@ -99,10 +100,11 @@ def _shift(ride: Ride, offset: float) -> Ride:
     return ride
 
 
-def along_shaft(measured: Ride, simulated: Ride, bin_m: float = 1.0) -> list[dict]:
-    """Per axis and 1 m height bin at constant speed: ln of the RMS ratio (thesis filter)."""
+def along_shaft(measured: Ride, simulated: Ride, pm: dict, ps: dict, bin_m: float = 1.0
+                ) -> list[dict]:
+    """Per axis and 1 m height bin at constant speed: ln of the RMS ratio (thesis filter);
+    pm, ps: the rides' kinematics."""
     out = []
-    pm, ps = kinematics(measured), kinematics(simulated)
     if "constant_speed" not in pm["phases"] or "constant_speed" not in ps["phases"]:
         return out
     for axis in AXES:
@@ -126,10 +128,11 @@ def along_shaft(measured: Ride, simulated: Ride, bin_m: float = 1.0) -> list[dic
     return out
 
 
-def line_differences(measured: Ride, simulated: Ride, f_rot: float | None) -> list[dict]:
-    """Spectral peaks (constant speed) present in one ride and absent or 3x off in the other."""
+def line_differences(measured: Ride, simulated: Ride, pm: dict, ps: dict,
+                     f_rot: float | None) -> list[dict]:
+    """Spectral peaks (constant speed) present in one ride and absent or 3x off in the other;
+    pm, ps: the rides' kinematics."""
     out = []
-    pm, ps = kinematics(measured), kinematics(simulated)
     if "constant_speed" not in pm["phases"] or "constant_speed" not in ps["phases"]:
         return out
     for axis in AXES:
@@ -166,7 +169,8 @@ def _figure(fig) -> str:
     return base64.b64encode(buf.getvalue()).decode()
 
 
-def _report_html(out: Path, result: dict, measured: Ride, simulated: Ride, g: Gap) -> None:
+def _report_html(out: Path, result: dict, measured: Ride, simulated: Ride, g: Gap,
+                 kins: tuple[dict, dict]) -> None:
     from .figures import _plt
 
     plt = _plt()
@@ -182,8 +186,8 @@ def _report_html(out: Path, result: dict, measured: Ride, simulated: Ride, g: Ga
     imgs.append(("Measured and simulated accelerations", _figure(fig)))
     plt.close(fig)
     fig, axes = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
-    for ride, label in ((measured, "measured"), (simulated, "simulated")):
-        kin = kinematics(ride)
+    for ride, label, kin in ((measured, "measured", kins[0]), (simulated, "simulated",
+                                                               kins[1])):
         a0, a1 = kin["phases"].get("constant_speed", (ride.t[0], ride.t[-1]))
         m = (ride.t >= a0) & (ride.t <= a1)
         for ax, axis in zip(axes, AXES):
@@ -255,15 +259,16 @@ def run_gap(spec_path: Path, measured_path: Path, out: Path, sets: list[str] | N
     offset = _align(measured, sims[0])
     sims = [_shift(s, offset) for s in sims]
     g, floor = gap(measured, sims[0]), gap(sims[1], sims[0]).total
+    km, ks = kinematics(measured), kinematics(sims[0])  # once, for the maps below
     spec = load_spec(spec_path, overrides)
     f_rot = None
     if "hoisting" in spec.components:
         p = spec.components["hoisting"].parameters
-        v = kinematics(measured)["figures"]["max_speed_m_s"]
+        v = km["figures"]["max_speed_m_s"]
         f_rot = v * float(p.get("roping", 2.0)) / (2 * math.pi * float(p.get("sheave_radius",
                                                                                0.17)))
-    shaft = along_shaft(measured, sims[0])
-    lines = line_differences(measured, sims[0], f_rot)
+    shaft = along_shaft(measured, sims[0], km, ks)
+    lines = line_differences(measured, sims[0], km, ks, f_rot)
     top = g.top(5)
     where = ", ".join(f"{'/'.join(k)} ({100 * s:.0f} %)" for k, _, s in top[:3])
     summary = (f"gap {g.total:.3f} against a noise floor of {floor:.3f}"
@@ -282,7 +287,7 @@ def run_gap(spec_path: Path, measured_path: Path, out: Path, sets: list[str] | N
               "f_rot_hz": f_rot}
     (out / "gap.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
     if figures:
-        _report_html(out, result, measured, sims[0], g)
+        _report_html(out, result, measured, sims[0], g, (km, ks))
     return result
 
 

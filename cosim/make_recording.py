@@ -16,12 +16,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .recording import OUR_COLUMNS, G
 from .results import read_results
 
-G = 9.80665
-CHANNELS = {"acc_x": "car.acc_x", "acc_y": "car.acc_y", "acc_z": "car.acc_z",
-            "position": "car.position", "velocity": "car.velocity",
-            "motor_torque": "drive.torque"}
+# the recording's channels, from the same map the reader uses for our results files
+CHANNELS = {ours: col for col, ours in OUR_COLUMNS.items()
+            if ours in ("acc_x", "acc_y", "acc_z", "position", "velocity", "motor_torque")}
 
 
 def write_recording(results_csv: Path, out: Path, *, rate: float = 1000.0,

@@ -10,7 +10,8 @@ from .recording import read_ride
 from .spec import load_spec
 
 
-def _landings(spec) -> list[float] | None:
+def landings_of(spec) -> list[float] | None:
+    """The landing heights the spec's controller serves, or None."""
     ctrl = spec.components.get("controller") if spec is not None else None
     if ctrl is None or "landings" not in ctrl.parameters:
         return None
@@ -47,7 +48,7 @@ def run_analysis(inputs: list[Path], out: Path, spec_path: Path | None = None,
     rides = []
     for path in inputs:
         ride = read_ride(path)
-        rides.append((Path(path).stem, ride, analyze(ride, spec, _landings(spec))))
+        rides.append((Path(path).stem, ride, analyze(ride, spec, landings_of(spec))))
     out.mkdir(parents=True, exist_ok=True)
     metrics = {"inputs": {label: m for label, _, m in rides}}
     if len(rides) == 2:

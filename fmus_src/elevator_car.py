@@ -20,6 +20,11 @@ mu times its normal force (|F_x| + |F_y|), smooth through zero speed (tanh over 
 acts on the sling vertically, so it loads the hoisting. Being linear too, the lateral motion
 is stepped exactly for rail offsets and rates held over each internal step.
 
+Beyond the thesis' shoes (elevator_fmu_kit.guides): preloaded roller pairs that lose
+contact, sliding shoes with clearance (impacts), and a flat spot on one roller, whose contact
+moves radially once per roller revolution (the roller rolls on the rail: angle 2 z / d).
+These are forces beyond the linear springs, held over each internal step.
+
 The sensor sits at the floor centre, in the car's frame: acc_z is the floor panel's
 acceleration with 1 g removed; acc_x and acc_y are the floor centre's lateral accelerations
 with the gravity a tilted car feels (acc_x = a_x - g sin(tilt_x)).
@@ -31,6 +36,7 @@ import math
 
 import numpy as np
 from elevator_fmu_kit import CosimSlave
+from elevator_fmu_kit.guides import Guides, flat_spot
 from elevator_fmu_kit.linear import expm
 from elevator_fmu_kit.noise import WhiteNoise
 from elevator_fmu_kit.rails import Rails
@@ -91,6 +97,17 @@ class elevator_car(CosimSlave):
         r("rail_bump", "parameter", "m", 0.0)
         r("rail_bump_length", "parameter", "m", 0.1)
         self.integer("rail_bump_channel", "parameter", 1)
+        r("roller_preload", "parameter", "m", 0.0, "initial compression of each roller of the "
+          "opposed pairs (0: the thesis' springs, never losing contact)")
+        r("shoe_clearance_x", "parameter", "m", 0.0, "free play of sliding shoes in x")
+        r("shoe_clearance_y", "parameter", "m", 0.0, "free play of sliding shoes in y")
+        r("flat_roller_depth", "parameter", "m", 0.0, "flat spot on one guide roller")
+        r("flat_roller_diameter", "parameter", "m", 0.072)
+        self.integer("flat_roller_shoe", "parameter", 0, "0 top left, 1 top right, "
+                     "2 bottom left, 3 bottom right")
+        self.integer("flat_roller_axis", "parameter", 0, "0: an x roller, 1: the y roller")
+        r("flat_roller_angle", "parameter", "rad", math.pi, "roller angle at the start (0: the "
+          "flat on the rail)")
         self.integer("seed", "parameter", 0)
         r("rope_force", "input", "N", 0.0, "upward on the car pulleys")
         r("hang_force", "input", "N", 0.0, "downward: travelling cable and chain")
@@ -113,6 +130,8 @@ class elevator_car(CosimSlave):
         r("lateral_y", "output", "m", 0.0, "centre of mass in y")
         r("shoe_friction", "output", "N", 0.0, "vertical friction of all shoes on the car")
         r("shoe_normal", "output", "N", 0.0, "sum of the shoes' normal forces")
+        r("flat_roller_contact", "output", "m", 0.0, "radial displacement of the flat "
+          "roller's contact")
         for shoe in SHOES:
             r(f"shoe_{shoe}_fx", "output", "N", 0.0, f"rail force on shoe {shoe} in x")
             r(f"shoe_{shoe}_fy", "output", "N", 0.0, f"rail force on shoe {shoe} in y")
@@ -173,6 +192,16 @@ class elevator_car(CosimSlave):
                 fm[off + i, 8 + off + i] = k
                 fm[off + i, 16 + off + i] = c
         self._force_map = fm
+        # shoe displacements against the rails d_i and their rates, on [state; rails]
+        dm = np.zeros((16, 24))
+        loads = np.zeros((4, 8))  # shoe forces -> [force x, force y, moment y, moment x]
+        for base, off in ((0, 0), (4, 4)):
+            for i in range(4):
+                dm[off + i, [base, base + 2, 8 + off + i]] = [1.0, h[i], -1.0]
+                dm[8 + off + i, [base + 1, base + 3, 16 + off + i]] = [1.0, h[i], -1.0]
+            loads[base // 4, off:off + 4] = 1.0
+            loads[2 + base // 4, off:off + 4] = h
+        self._disp_map, self._load_map = dm, loads
         self._h_list = h.tolist()
         big = np.zeros((28, 28))
         big[:8, :] = a
@@ -203,6 +232,19 @@ class elevator_car(CosimSlave):
         if self.rail_bump:
             self._rails.add_bump(self.rail_bump_height, self.rail_bump, self.rail_bump_length,
                                  self.rail_bump_channel)
+        self._guides = Guides(self.shoe_kx, self.shoe_ky, self.shoe_cx, self.shoe_cy,
+                              self.roller_preload, self.shoe_clearance_x,
+                              self.shoe_clearance_y)
+        self._extra = np.zeros(4)  # loads of the shoe forces beyond the linear springs
+        self._flat = self.flat_roller_depth > 0
+        if self._flat:
+            if not 0 <= self.flat_roller_shoe <= 3 or self.flat_roller_axis not in (0, 1):
+                raise ValueError(f"flat_roller_shoe = {self.flat_roller_shoe} (valid 0-3), "
+                                 f"flat_roller_axis = {self.flat_roller_axis} (valid 0 or 1)")
+            if not 0 < self.flat_roller_depth < 0.5 * self.flat_roller_diameter:
+                raise ValueError(f"flat_roller_depth = {self.flat_roller_depth} m: must be "
+                                 f"below the roller radius {0.5 * self.flat_roller_diameter} m")
+            self._flat_at = 4 * self.flat_roller_axis + self.flat_roller_shoe
         self._chx_list = np.where(_LEFT, 0, 2).tolist()
         self._chy_list = np.where(_LEFT, 1, 3).tolist()
         self._lat_in = np.zeros(24)
@@ -218,8 +260,21 @@ class elevator_car(CosimSlave):
         a = self._la
         u = np.concatenate((self._lat_u, self._moments))
         self._lx = np.linalg.lstsq(a[:, :8], -a[:, 8:] @ u, rcond=None)[0]
+        if self._guides.active:
+            self._settle_lateral()
         self._lateral_forces()
         self._outputs(0.0, 0.0)
+
+    def _settle_lateral(self, duration: float = 20.0) -> None:
+        """The static equilibrium with the shoes' contact law: let the lateral motion settle
+        with the rails and loads of the start (it is damped by the contacts)."""
+        lin = self._lin
+        for _ in range(int(duration / self._h)):
+            lin[:8], lin[8:24], lin[24:] = self._lx, self._lat_u, self._moments
+            lin[24:] += self._contact_loads(lin)
+            self._lx = self._lstep[:8] @ lin
+            if abs(self._lx[[1, 3, 5, 7]]).max() < 1e-12:
+                break
 
     def _rails_now(self, floor: float, v: float) -> None:
         base = floor + self.com_height
@@ -228,7 +283,28 @@ class elevator_car(CosimSlave):
 
     def _lateral_forces(self) -> None:
         self._lat_in[:8], self._lat_in[8:24] = self._lx, self._lat_u
-        self._shoe_f[:] = self._force_map @ self._lat_in
+        if self._guides.active:
+            dd = self._disp_map @ self._lat_in
+            self._shoe_f[:], self._normal = self._guides.forces(dd[:8], dd[8:])
+        else:
+            self._shoe_f[:] = self._force_map @ self._lat_in
+
+    def _contact_loads(self, lin: np.ndarray) -> np.ndarray:
+        """Body loads of the shoe forces beyond the linear springs, at the state in lin; the
+        contacts' normal force goes to self._normal."""
+        dd = self._disp_map @ lin[:24]
+        f, self._normal = self._guides.forces(dd[:8], dd[8:])
+        return self._load_map @ (f - self._force_map @ lin[:24])
+
+    def _flat_roller(self, floor: float, v: float) -> None:
+        """The flat roller's contact as an offset of its rail at that shoe (towards it)."""
+        angle = self.flat_roller_angle + 2.0 * (floor - self.initial_position) \
+            / self.flat_roller_diameter
+        r, dr = flat_spot(angle, 2.0 * v / self.flat_roller_diameter,
+                          0.5 * self.flat_roller_diameter, self.flat_roller_depth)
+        self._lat_u[self._flat_at] -= r
+        self._lat_u[8 + self._flat_at] -= dr
+        self.flat_roller_contact = r
 
     def do_step(self, t, dt):
         g = self.gravity
@@ -247,12 +323,20 @@ class elevator_car(CosimSlave):
             noise = self._noise.at(t + i * self._h) if self._noise.active else _ZERO3
             # lateral: rails at the shoes now, then an exact step with them held
             self._rails_now(self.initial_position + x[2], x[3])
+            if self._flat:
+                self._flat_roller(self.initial_position + x[0], x[1])
             self._moments[:2] = noise[1:]
             lin = self._lin
             lin[:8], lin[8:24], lin[24:] = self._lx, self._lat_u, self._moments
-            out = self._lstep @ lin
-            self._lx, self._shoe_f = out[:8], out[8:]
-            normal = float(np.abs(self._shoe_f).sum())
+            if self._guides.active:
+                self._extra = self._contact_loads(lin)
+                lin[24:] += self._extra
+                out = self._lstep @ lin
+                self._lx, normal = out[:8], self._normal
+            else:
+                out = self._lstep @ lin
+                self._lx, self._shoe_f = out[:8], out[8:]
+                normal = float(np.abs(self._shoe_f).sum())
             self._friction = -self.shoe_mu * normal * math.tanh(x[1] / 0.01)
             self._normal = normal
             f_s = f_s0 + self._friction
@@ -279,7 +363,10 @@ class elevator_car(CosimSlave):
         self.acc_z = (self._kf * (x[2] - x[4]) + self._cf * (x[3] - x[5])) / mf
         # lateral: accelerations of the state at the end of the step, at the floor centre
         lx = self._lx
-        acc = self._la @ np.concatenate((lx, self._lat_u, self._moments))
+        loads = self._moments
+        if self._guides.active:  # the loads beyond the springs at the state now
+            loads = loads + self._contact_loads(np.concatenate((lx, self._lat_u, loads)))
+        acc = self._la @ np.concatenate((lx, self._lat_u, loads))
         hs = -self.com_height
         self.tilt_x, self.tilt_y = lx[2], lx[6]
         self.lateral_x, self.lateral_y = lx[0], lx[4]
@@ -287,8 +374,9 @@ class elevator_car(CosimSlave):
         ty = lx[6] + self.sensor_tilt_y if self.sensor_tilt_y else lx[6]
         self.acc_x = acc[1] + hs * acc[3] - self.gravity * math.sin(tx)
         self.acc_y = acc[5] + hs * acc[7] - self.gravity * math.sin(ty)
+        normal = getattr(self, "_normal", 0.0)
         self._lateral_forces()  # the shoes' forces on the state at the end of the step
-        self.shoe_friction, self.shoe_normal = self._friction, getattr(self, "_normal", 0.0)
+        self.shoe_friction, self.shoe_normal = self._friction, normal
         for k, shoe in enumerate(SHOES):
             setattr(self, f"shoe_{shoe}_fx", float(self._shoe_f[k]))
             setattr(self, f"shoe_{shoe}_fy", float(self._shoe_f[4 + k]))

@@ -16,6 +16,12 @@ The car is cut across its ropes: inputs are the car pulleys' position and veloci
 the rope force on them and the cable and chain weight on the car. Integration: symplectic
 Euler at a fixed internal step; the brake holds the sheave by stick-slip friction up to its
 torque capacity. White noise (one-sided PSD over 0 .. 1/(2 noise_dt)) acts on the motor.
+
+Sheave eccentricity: the groove circle's centre sits e off the rotation axis, at angle phase
+from the rope's car-side take-off at theta = 0. Turning lifts the circle's centre by
+e sin(theta + phase), which shortens both rope sides like a mount lift (the run-out,
+once per revolution), and moves it sideways by e cos(theta + phase), which lengthens one
+lever arm and shortens the other: an extra torque -e cos(theta + phase) (T_c + T_w).
 """
 
 from __future__ import annotations
@@ -60,6 +66,8 @@ class elevator_hoisting(CosimSlave):
         r("traction_mu", "parameter", "1", 0.2, "equivalent groove friction coefficient")
         r("wrap_angle", "parameter", "rad", math.pi)
         r("internal_step", "parameter", "s", 2.5e-4)
+        r("sheave_eccentricity", "parameter", "m", 0.0, "groove centre off the axis")
+        r("sheave_eccentricity_phase", "parameter", "rad", 0.0)
         r("noise_psd", "parameter", "N2/Hz", 0.0, "white vertical force on the motor")
         r("noise_dt", "parameter", "s", 1e-3)
         self.integer("seed", "parameter", 0)
@@ -81,6 +89,7 @@ class elevator_hoisting(CosimSlave):
         r("tension_car", "output", "N", 0.0, "car-side rope tension at the sheave")
         r("tension_cwt", "output", "N", 0.0, "counterweight-side rope tension at the sheave")
         r("slip", "output", "m", 0.0, "rope slip over the sheave")
+        r("sheave_runout", "output", "m", 0.0, "groove centre lift by eccentricity")
         r("mount_deflection", "output", "m", 0.0, "motor lift from its static position")
         r("energy", "output", "J", 0.0, "kinetic, spring and gravity energy of this part")
 
@@ -127,13 +136,23 @@ class elevator_hoisting(CosimSlave):
         kc, kw = self._k(lc), self._k(lw)
         # slip is quasi-static: it moves the rope but adds no damping (that would feed back)
         q, dq = r * self._theta + self._s, r * self._w
-        ec = q + self._z - R * y_b + self._cc
-        ew = -q + self._z - R * yw_top + self._cw
-        dec = dq + self._vz - R * v_b
-        dew = -dq + self._vz - R * vw
+        lift, dlift = self._runout(self._theta, self._w)
+        z, vz = self._z + lift, self._vz + dlift
+        ec = q + z - R * y_b + self._cc
+        ew = -q + z - R * yw_top + self._cw
+        dec = dq + vz - R * v_b
+        dew = -dq + vz - R * vw
         t_c = max(0.0, kc * ec + self.rope_beta * kc * dec)
         t_w = max(0.0, kw * ew + self.rope_beta * kw * dew)
         return t_c, t_w, kc, kw, lc, lw
+
+    def _runout(self, theta: float, w: float) -> tuple[float, float]:
+        """Lift of the groove circle's centre by the eccentricity, and its rate."""
+        e = self.sheave_eccentricity
+        if not e:
+            return 0.0, 0.0
+        a = theta + self.sheave_eccentricity_phase
+        return e * math.sin(a), e * math.cos(a) * w
 
     def _traction(self, t_c, t_w, kc, kw, lc, lw, commit=True):
         """Slip the rope quasi-statically back to the Euler-Eytelwein limit if beyond it
@@ -182,6 +201,7 @@ class elevator_hoisting(CosimSlave):
         theta, w, z, vz, yw, vw = (self._theta, self._w, self._z, self._vz, self._yw_top,
                                    self._vw)
         noise = self._noise if self._noise.active else None
+        ecc, phase = self.sheave_eccentricity, self.sheave_eccentricity_phase
         for i in range(n):
             # the car pulleys move on at their velocity through the step (first-order hold):
             # a held position would bias the rope force by about k v dt / 2
@@ -190,8 +210,12 @@ class elevator_hoisting(CosimSlave):
             kc = 1.0 / (max(lc, 0.05) / ea + inv_hitch)
             kw = 1.0 / (max(lw, 0.05) / ea + inv_hitch)
             q, dq = r * theta + self._s, r * w
-            t_c = kc * (q + z - R * y_b + cc + beta * (dq + vz - R * v_b))
-            t_w = kw * (-q + z - R * yw + cw + beta * (-dq + vz - R * vw))
+            if ecc:  # the groove circle's centre lifts both sides (see the docstring)
+                zr, vr = z + ecc * math.sin(theta + phase), vz + ecc * math.cos(theta + phase) * w
+            else:
+                zr, vr = z, vz
+            t_c = kc * (q + zr - R * y_b + cc + beta * (dq + vr - R * v_b))
+            t_w = kw * (-q + zr - R * yw + cw + beta * (-dq + vr - R * vw))
             t_c, t_w = max(t_c, 0.0), max(t_w, 0.0)
             ts_c, ts_w = t_c + rho_g * lc / R, t_w + rho_g * lw / R
             if max(ts_c, ts_w) > (1.0 + ratio) * min(ts_c, ts_w):
@@ -199,6 +223,8 @@ class elevator_hoisting(CosimSlave):
                 ts_c, ts_w = t_c + rho_g * lc / R, t_w + rho_g * lw / R
             # sheave with the brake: stick-slip friction up to its capacity
             tau = tq + r * (ts_w - ts_c)
+            if ecc:
+                tau -= ecc * math.cos(theta + phase) * (ts_c + ts_w)
             stick = -(J * w / h + tau)
             tau_b = stick if abs(stick) <= cap else -math.copysign(cap, w + h * tau / J)
             w += h * (tau + tau_b) / J
@@ -230,6 +256,7 @@ class elevator_hoisting(CosimSlave):
         self.tension_car, self.tension_cwt = ts_c, ts_w
         self.rope_torque = self.sheave_radius * (ts_c - ts_w)
         self.slip = self._s
+        self.sheave_runout = self._runout(self._theta, 0.0)[0]
         self.mount_deflection = self._z - self._z0
         lc, lw = self._lengths(self.beam_position, self.cwt_position)
         kc, kw = self._k(lc), self._k(lw)

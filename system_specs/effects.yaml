@@ -1,7 +1,8 @@
 # The catalogue of unmodelled effects (issue: effects catalogue). Each effect is physics in
 # the FMUs, set by parameters; at its neutral value the run is the nominal run.
 # status: "in the FMUs" (the parameters exist and act) or "to build" (named here, not yet
-# physics: the diagnosis must not offer it until it is).
+# physics: the diagnosis must not offer it until it is). All 17 are in the FMUs; each one's
+# signature is checked in tests/test_effects.py.
 # parameters: spec parameter (component.parameter or constants.name) -> unit, neutral value,
 # bounds. signature: where it shows. observability: what makes it visible; confusable: what
 # else looks like it, and what tells them apart.
@@ -27,10 +28,14 @@ effects:
     confusable: {flat_roller: "a flat roller repeats every roller revolution, a step once per pass"}
   sheave_eccentricity:
     what: Radial run-out of the traction sheave, once per sheave revolution (1.87 Hz at 1 m/s).
-    status: to build
-    parameters: {}
-    signature: vertical acc_z and motor torque at the rotation frequency, locked to time at constant speed
-    observability: accelerations at constant speed; motor torque; two speeds move the line
+    status: in the FMUs
+    parameters:
+      hoisting.sheave_eccentricity: {unit: m, neutral: 0.0, bounds: [0.0, 0.001]}
+      hoisting.sheave_eccentricity_phase: {unit: rad, neutral: 0.0, bounds: [-3.1416, 3.1416]}
+    signature: "hoisting.sheave_runout, then acc_z and motor torque at the rotation frequency
+      v R / (2 pi r) (1.87 Hz at 1 m/s); locked to the sheave angle, so to shaft position"
+    observability: acc_z at constant speed (a long window, the line is low); motor torque;
+      two speeds move the line with the rotation
     confusable: {supply_torque_ripple: "the ripple sits at 20x the rotation frequency"}
   supply_torque_ripple:
     what: Air-gap torque harmonic at the supply frequency (pole pairs x rotation) and its 2nd harmonic.
@@ -83,25 +88,43 @@ effects:
     observability: motor torque, up and down runs; not visible in accelerations alone
     confusable: {counterweight_mass: "a counterweight offset has the same sign up and down"}
   roller_preload:
-    what: Initial compression of the roller guides (1 mm in reality), with loss of contact when exceeded.
-    status: to build
-    parameters: {}
-    signature: lateral stiffness changes where the rollers lose contact; friction loads
-    observability: accelerations and motor torque
-    confusable: {guide_shoe_friction: "preload raises friction in both directions and changes lateral bands"}
+    what: The roller guides' opposed rollers are preloaded (about 1 mm in reality, none in the
+      thesis' model); beyond the preload one roller lifts off and the shoe's stiffness halves.
+    status: in the FMUs
+    parameters:
+      car.roller_preload: {unit: m, neutral: 0.0, bounds: [0.0, 0.003]}
+    signature: "more shoe friction at any displacement (normal force k p per shoe and axis):
+      a motor torque offset opposite in up and down runs; where the car's shoe displacement
+      exceeds the preload (load off centre, large rail deviations) the lateral modes soften"
+    observability: motor torque in up and down runs; lateral accelerations with the load off
+      centre
+    confusable: {guide_shoe_friction: "friction alone does not soften the lateral modes; the
+      preload's torque offset does not change with the friction coefficient's lubrication"}
   shoe_clearance:
-    what: Clearance of sliding shoes (1 mm in x), with contact impacts.
-    status: to build
-    parameters: {}
-    signature: lateral impacts, broadband, where the rail deviation exceeds the clearance
-    observability: accelerations
+    what: Sliding guide shoes with free play (about 1 mm in x in reality) that strike the rail
+      at each side.
+    status: in the FMUs
+    parameters:
+      car.shoe_clearance_x: {unit: m, neutral: 0.0, bounds: [0.0, 0.003]}
+      car.shoe_clearance_y: {unit: m, neutral: 0.0, bounds: [0.0, 0.003]}
+    signature: "no shoe force inside the play, impacts at its ends: broadband lateral bursts
+      where the rail deviation or a moment moves the car across the play; a static tilt of
+      the load's moment larger by clearance / (2 shoe lever)"
+    observability: lateral accelerations at constant speed; standstill with the load moved
     confusable: {rail_joint_step: "clearance impacts follow the rail shape, not single joints"}
   flat_roller:
-    what: A flat spot on one guide roller, an impulse once per roller revolution, v / (pi d); about 72 mm explains 4.45 Hz.
-    status: to build
-    parameters: {}
-    signature: a lateral line at v / (pi d) and harmonics, locked to time at constant speed
-    observability: accelerations at two speeds (the line moves with speed)
+    what: A flat spot on one guide roller, an impulse once per roller revolution, v / (pi d);
+      a roller of about 72 mm explains the thesis' 4.45 Hz line.
+    status: in the FMUs
+    parameters:
+      car.flat_roller_depth: {unit: m, neutral: 0.0, bounds: [0.0, 0.001]}
+      car.flat_roller_diameter: {unit: m, neutral: 0.072, bounds: [0.05, 0.2]}
+      car.flat_roller_shoe: {unit: "1", neutral: 0, bounds: [0, 3]}
+      car.flat_roller_axis: {unit: "1", neutral: 0, bounds: [0, 1]}
+    signature: "car.flat_roller_contact, then that shoe's force and the lateral acc of its
+      axis: a line at v / (pi d) (4.42 Hz at 1 m/s, d = 72 mm) and its harmonics, at constant
+      speed; periodic in shaft position with period pi d"
+    observability: lateral accelerations at two speeds (the line moves with speed)
     confusable: {rail_joint_step: "a step is once per pass, the flat roller periodic"}
   brake_torque:
     what: The brake holds with another torque (number of pads).
@@ -109,8 +132,9 @@ effects:
     parameters:
       safety.brake1_torque: {unit: N.m, neutral: 350.0, bounds: [0.0, 800.0]}
       safety.brake2_torque: {unit: N.m, neutral: 350.0, bounds: [0.0, 800.0]}
-    signature: buffer runs and emergency stops; the stop distance and the rebound
-    observability: buffer run, emergency stop with position and velocity
+    signature: "buffer runs and emergency stops: the stop distance and the rebound; the static
+      brake test at 125 % load: one pad (350 N.m) lets the car sink, two hold it"
+    observability: buffer run, emergency stop or static brake test with position and velocity
     confusable: {}
   load_imbalance:
     what: The in-car load sits off centre, tilting the car and preloading the shoes.

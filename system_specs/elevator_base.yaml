@@ -33,7 +33,12 @@ constants:
   tc_density: 0.435             # (thesis 4.2) travelling cable
   chain_density: 0.0            # (thesis 4.2) no compensation chain
   # machine
-  sheave_inertia: 12.0          # (assumed) rotor and sheave of a gearless MRL machine
+  # (derived) rotor and sheave of a gearless disc machine of this class (about 300 N·m):
+  # a ring-like rotor of about 60 kg at 0.28 m radius (4.7 kg·m²) and a 340 mm steel sheave
+  # with its brake disc (about 1.3 kg·m²). It was 12 kg·m² (a machine two sizes larger) until
+  # the car buffer run showed the sheave, then 1660 kg at the car, spinning on through the
+  # impact while the rope slipped 0.5 m over it.
+  sheave_inertia: 6.0
   # motor version 1 (0.63 and 1 m/s) or 2 (1.6 and 1.75 m/s): the same masses, inertias and
   # mount (thesis 4.2.3), a winding for the higher speed: back-EMF at 1.75 m/s within the
   # inverter's 323 V, so a lower flux linkage, resistance and inductance (assumed)

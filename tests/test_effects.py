@@ -16,10 +16,12 @@ from elevator_helpers import SPECS, run, sampled
 from scipy.signal import welch
 from vertical_linear import VerticalChain
 
+from cosim import load_spec
 from cosim.effects import load_catalogue
 
 G = 9.81
 E1 = SPECS / "elevator1.yaml"
+SHEAVE_J = load_spec(E1).constants["sheave_inertia"]
 GEAR = 0.17 / 2.0  # m of car travel per rad of sheave (r / roping)
 K_SHOE, H_SHOE, COM = 2.5e5, 1.25, 1.3
 STRAIGHT = {"rail_file": ""}
@@ -356,7 +358,7 @@ def test_static_brake_test_at_125_percent_load(tmp_path):
         if b2:
             assert np.abs(v).max() < 1e-6
             continue
-        j_eq = 12.0 + GEAR ** 2 * (760.0 + load + 970.0)
+        j_eq = SHEAVE_J + GEAR ** 2 * (760.0 + load + 970.0)
         w = t > 0.5
         accel = np.polyfit(t[w], v[w], 1)[0]
         assert accel == pytest.approx(-GEAR * (t_ropes - 350.0) / j_eq, rel=0.03)

@@ -10,11 +10,13 @@ import pytest
 from elevator_helpers import SPECS, run, s_curve_time, sampled
 from scipy.signal import welch
 
+from cosim import load_spec
 from cosim.ride import ride_summary
 
 G = 9.81
 E1 = dict(car=760.0, load=80.0, cwt=970.0, r=0.17, R=2.0, n=4, EA=2.6e6, hitch=2.0e6,
           pads=4.0e6, sheave=21.6, beam=0.4, rho=0.23)
+SHEAVE_J = load_spec(SPECS / "elevator1.yaml").constants["sheave_inertia"]
 LANDINGS = {1: [0, 3, 6, 9, 12, 15, 18], 3: [0, 3.315, 6.63, 9.945, 13.26]}
 
 
@@ -215,7 +217,7 @@ def test_governor_trips_and_safety_gear_stops_the_car(tmp_path):
     v_e = abs(v[engage])
     net = 2.0e4 - (E1["car"] + 630.0 - E1["cwt"]) * G
     m_lo = E1["car"] + 630.0 + E1["cwt"]
-    m_hi = m_lo + 12.0 / (E1["r"] / E1["R"]) ** 2
+    m_hi = m_lo + SHEAVE_J / (E1["r"] / E1["R"]) ** 2
     assert 0.5 * m_lo * v_e ** 2 / net * 0.95 <= distance <= 0.5 * m_hi * v_e ** 2 / net
     assert abs(v[-1]) < 1e-3 and res["safety.sto"][-1] == 1.0
 

@@ -199,6 +199,15 @@ def cmd_effects(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_thesis_check(args: argparse.Namespace) -> int:
+    from .thesis_check import summary, thesis_check
+
+    rows = thesis_check(Path(args.out), figures=not args.no_figures)
+    print(summary(rows))
+    print(f"wrote {Path(args.out) / 'thesis_check.json'} and thesis_check.md")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -251,6 +260,11 @@ def parser() -> argparse.ArgumentParser:
     gp.add_argument("--set", action="append", default=[], metavar="C.P=V")
     gp.add_argument("--no-figures", action="store_true")
     gp.set_defaults(fn=cmd_gap)
+    tc = sub.add_parser("thesis-check", help="the thesis' checkable figures beside ours "
+                                             "(runs the load cases and the line rides)")
+    tc.add_argument("--out", required=True, help="output folder (finished runs are reused)")
+    tc.add_argument("--no-figures", action="store_true")
+    tc.set_defaults(fn=cmd_thesis_check)
     g = sub.add_parser("graph", help="draw the connection graph (.png or .dot)")
     g.add_argument("spec")
     g.add_argument("--out", required=True)

@@ -16,10 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from .expr import ExprError, evaluate, is_expression
-from .yamlsrc import LDict, LList, YamlError, load_yaml, plain
+from .yamlsrc import LDict, LList, YamlError, load_scalar, load_yaml, plain
 
 
 class SpecError(ValueError):
@@ -241,13 +239,18 @@ def _apply_set(raw: LDict, text: str, problems: list[str]) -> None:
     if not sep or not dot or not param:
         problems.append(f"--set {text!r}: expected component.parameter=value")
         return
+    try:
+        value = load_scalar(value)
+    except YamlError as exc:
+        problems.append(f"--set {text!r}: {exc}")
+        return
     if comp == "constants":
         consts = raw.get("constants")
         if not isinstance(consts, dict) or param not in consts:
             problems.append(f"--set {text!r}: no constant {param!r} (constants: "
                             f"{', '.join(consts or {}) or 'none'})")
             return
-        consts[param] = yaml.safe_load(value)
+        consts[param] = value
         consts.origins[param] = ("--set", 0)
         return
     comps = raw.get("components") or {}
@@ -259,7 +262,7 @@ def _apply_set(raw: LDict, text: str, problems: list[str]) -> None:
     if not isinstance(params, dict):
         params = LDict(file="--set")
         comps[comp]["parameters"] = params
-    params[param] = yaml.safe_load(value)
+    params[param] = value
     params.origins[param] = ("--set", 0)
 
 

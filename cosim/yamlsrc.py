@@ -96,6 +96,14 @@ def load_yaml(path: Path) -> Any:
         loader.dispose()
 
 
+def load_scalar(text: str) -> Any:
+    """One value as the spec files read it (YAML 1.2 numbers), e.g. from --set."""
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        raise YamlError(f"not a valid value {text!r}: {exc}") from None
+
+
 def plain(obj: Any) -> Any:
     """LDict/LList back to plain dicts and lists (for dumping)."""
     if isinstance(obj, dict):

@@ -53,6 +53,8 @@ class elevator_hoisting(CosimSlave):
         r("hitch_stiffness", "parameter", "N/m", 2.0e6, "rope fixation spring, per side")
         r("sheave_height", "parameter", "m", 21.6)
         r("car_mass_total", "parameter", "kg", 840.0, "car with its load, for the pretension")
+        r("rope_fit_mass", "parameter", "kg", -1.0, "car mass the ropes were cut for (the "
+          "car levelled at its start); < 0: car_mass_total")
         r("cwt_mass", "parameter", "kg", 970.0)
         r("cwt_top_offset", "parameter", "m", 2.5, "counterweight pulley above its bottom")
         r("cwt_position_at_bottom", "parameter", "m", 18.3, "cwt bottom with the car at 0")
@@ -123,9 +125,15 @@ class elevator_hoisting(CosimSlave):
         self._z0 = -(self.motor_mass * g + ts_c + ts_w) / self.mount_stiffness
         self._z, self._vz = self._z0, 0.0
         self._yw_top = self.cwt_position + self.cwt_top_offset
-        self._cc = t_c / self._k(lc) - self._z0 + R * self._y_b
-        self._cw = t_w / self._k(lw) - self._z0 + R * self._yw_top
         self._theta = self._w = self._s = self._vw = 0.0
+        t_fit = t_c
+        if self.rope_fit_mass >= 0:  # ropes cut for another load: levelling the car took
+            t_fit = (self.rope_fit_mass * g + hang_c) / R  # up the difference in stretch,
+            self._theta = (t_c - t_fit) / self._k(lc) / self.sheave_radius  # turning the
+            self._yw_top -= self.sheave_radius * self._theta / R  # sheave, so the cwt is lower
+        self._cc = t_fit / self._k(lc) - self._z0 + R * self._y_b
+        self._cw = t_w / self._k(lw) - self._z0 + R * (self._yw_top
+                                                       + self.sheave_radius * self._theta / R)
         self._ratio = math.exp(self.traction_mu * self.wrap_angle) - 1.0
         self._noise = WhiteNoise(self.seed, [self.noise_psd], self.noise_dt)
         self._outputs(t_c, t_w, ts_c, ts_w, hang_c)

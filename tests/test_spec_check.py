@@ -44,7 +44,7 @@ connections:
   add: ["a.x -> probe.u", "probe.y -> b.x1"]
 experiment: {{record: ["a.x", "probe.y", "probe.u"]}}
 """, "child.yaml")
-    spec = load_spec(tmp_path / "child.yaml", ["a.d=0.25"])
+    spec = load_spec(tmp_path / "child.yaml", ["a.d=2.5e-1"])  # YAML 1.2: a number
     assert spec.components["a"].parameters == {"k": 120.0, "d": 0.25}
     assert [str(c) for c in spec.connections] == [
         "a.v -> b.v1", "b.F_c -> a.F_c", "a.x -> probe.u", "probe.y -> b.x1"]

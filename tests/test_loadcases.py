@@ -1,0 +1,106 @@
+"""The thesis' load cases and `cosim thesis-check`: the load curve against eqs. (12)-(15), the
+sag against the static series stiffness, the buffer runs (brakes, torque cut), and every
+thesis row with our value, the predicted ones within their tolerances. One thesis check runs
+for the module (about 1 min); the load-case tests read its runs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from elevator_helpers import SPECS, sampled
+
+from cosim import load_spec, read_results
+from cosim.loadcases import buffer_run
+from cosim.thesis_check import RUNS, thesis_check
+
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def check(tmp_path_factory):
+    out = tmp_path_factory.mktemp("thesis_check")
+    rows = thesis_check(out, progress=lambda _: None)
+    return out, rows
+
+
+def _run(check, name):
+    return read_results(check[0] / "runs" / f"{name}.csv")
+
+
+def test_load_curve_follows_eq12_and_the_hermite_blend(check):
+    """m(mu) = m_c (3 mu - mu^3) / 2 over 0.2 s from 5 s, then m_c; from 15 s m_c H1(xi) with
+    H1 = (2 - 3 xi + xi^3) / 4, xi from -1 to 1 over 0.2 s; sampled at every 1 ms."""
+    t, m = sampled(_run(check, "sag_bounce"), "load.load_change")
+    mu = np.clip((t - 5.0) / 0.2, 0.0, 1.0)
+    xi = np.clip(-1.0 + 2.0 * (t - 15.0) / 0.2, -1.0, 1.0)
+    expected = np.where(t < 15.0, 89.0 * (3 * mu - mu ** 3) / 2,
+                        89.0 * (2 - 3 * xi + xi ** 3) / 4)
+    np.testing.assert_allclose(m, expected, atol=1e-9)
+    assert m[(t > 5.2) & (t < 15.0)].min() == pytest.approx(89.0)
+    assert m[t > 15.2].max() == pytest.approx(0.0, abs=1e-9)
+
+
+def test_sag_is_the_static_series_stiffness(check):
+    """89 kg on the car at the lowest landing: the car floor sinks by F / R² over the car-side
+    rope (EA x 0.6 over its length, in series with the hitch), F / R² over the mount (which the
+    rope tension also pulls down) and F over the pads; within 5 %."""
+    spec = load_spec(SPECS / "loadcases" / "sag_bounce.yaml")
+    h, c = spec.components["hoisting"].parameters, spec.components["car"].parameters
+    R = h["roping"]
+    lc = R * (h["sheave_height"] - (c["initial_position"] - h["beam_offset"]))
+    k_rope = 1.0 / (lc / (h["n_ropes"] * h["rope_EA"] * h["rope_factor"])
+                    + 1.0 / h["hitch_stiffness"])
+    force = 89.0 * G
+    sag = force * (1.0 / (R * R * k_rope) + 1.0 / (R * R * h["mount_stiffness"])
+                   + 1.0 / c["pad_stiffness"])
+    row = next(r for r in check[1] if r.quantity == "sag, simulated")
+    assert row.ours == pytest.approx(1e3 * sag, rel=0.05)
+    assert 1.5 < row.ours < 2.4  # the thesis: 2.24 mm simulated, < 2.4 mm measured
+
+
+def test_buffer_runs_cut_the_torque_and_two_pads_stop_the_sheave_sooner(check):
+    for load in ("0kg", "630kg"):
+        one = buffer_run(_run(check, f"car_buffer_1pad_{load}"))
+        two = buffer_run(_run(check, f"car_buffer_2pads_{load}"))
+        assert two["sheave_stop_after_impact_s"] < one["sheave_stop_after_impact_s"], load
+        assert two["car_rebound_m_s"] < one["car_rebound_m_s"], load
+    res = _run(check, "car_buffer_2pads_0kg")
+    t, torque = sampled(res, "drive.torque")
+    t_imp = buffer_run(res)["impact_s"]
+    assert np.abs(torque[(t > t_imp - 0.5) & (t < t_imp - 0.01)]).min() > 10.0
+    assert np.all(torque[t > t_imp + 0.003] == 0.0)  # safe torque off from the contact on
+    tb, brake = sampled(res, "safety.brake_torque")
+    assert brake[(tb > t_imp - 3.0) & (tb < t_imp)].max() == 0.0  # lifted while running
+    assert brake[tb > t_imp + 0.21].min() == 700.0  # both pads after their delays
+
+
+def test_thesis_check_has_every_row_with_our_value(check):
+    out, rows = check
+    assert set(RUNS) <= {p.stem for p in (out / "runs").glob("*.csv")}
+    table = json.loads((out / "thesis_check.json").read_text())
+    assert len(table) == len(rows) >= 20
+    assert "| figure |" in (out / "thesis_check.md").read_text()
+    for name in ("fig50_sag_bounce", "fig51_car_buffer_velocities", "fig52_car_buffer_force",
+                 "fig53_cwt_buffer"):
+        assert (out / f"{name}.png").stat().st_size > 10_000
+    for r in table:
+        assert np.isfinite(r["ours"]), r
+        assert r["kind"] in ("calibrated", "predicted", "not reproducible"), r
+        assert r["why"], r
+        if r["kind"] != "not reproducible":
+            assert r["within"] is True, r
+    wanted = ["sag", "bounce", "car buffer impact", "rebound", "peak car buffer force",
+              "counterweight impact", "supply line", "supply 2nd harmonic", "slot line",
+              "sheave rotation", "guide-roller line", "motor-mount mode", "floor mode",
+              "0.63 m/s over 1 m/s"]
+    for w in wanted:
+        assert any(w in r["quantity"] for r in table), w
+
+
+def test_lines_scale_with_speed_within_one_percent(check):
+    rows = {r.quantity: r for r in check[1]}
+    for line in ("supply line", "slot line"):
+        assert rows[f"{line}: 0.63 m/s over 1 m/s"].ours == pytest.approx(0.63, rel=0.01)
+    assert rows["motor-mount mode, no effects"].ours == pytest.approx(24.0, abs=2.0)

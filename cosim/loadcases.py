@@ -91,6 +91,54 @@ def buffer_run(res: Results, buffer: str = "car") -> dict:
     }
 
 
+HOISTING_IN = ("work_motor", "work_weights", "work_buffer")
+HOISTING_LOSS = ("loss_brake", "loss_ropes", "loss_mount")
+CAR_IN = ("work_hang", "work_body", "work_buffer")
+CAR_LOSS = ("loss_friction", "loss_damping")
+
+
+def energy_balance(res: Results, t0: float, t1: float) -> dict:
+    """The whole system's energy balance between t0 and t1 from the FMUs' audit outputs
+    (car.energy_audit = hoisting.energy_audit = 1): stored energy (kinetic, gravity, springs
+    of car and hoisting) against the work put in (motor, weights of ropes, cable and chain,
+    loads on the car body) less what the brake, the ropes (damping, slip), the mount, the
+    pads and floor, the shoes and the buffers (their work on car and counterweight) took.
+    Also each FMU's own balance and the mismatch across the rope cut (the car's view of the
+    ropes' work against the hoisting's)."""
+    def delta(name: str) -> float:
+        t, v = _column(res, name)
+        return float(np.interp(t1, t, v) - np.interp(t0, t, v))
+
+    d = {f"hoisting.{k}": delta(f"hoisting.{k}") for k in
+         ("stored_energy", "work_pulleys", "loss_slip") + HOISTING_IN + HOISTING_LOSS}
+    d.update({f"car.{k}": delta(f"car.{k}") for k in ("energy", "work_ropes") + CAR_IN
+              + CAR_LOSS})
+    stored = d["hoisting.stored_energy"] + d["car.energy"]
+    put_in = (d["hoisting.work_motor"] + d["hoisting.work_weights"] + d["car.work_hang"]
+              + d["car.work_body"])
+    buffers = -(d["car.work_buffer"] + d["hoisting.work_buffer"])
+    lost = sum(d[f"hoisting.{k}"] for k in HOISTING_LOSS) + sum(
+        d[f"car.{k}"] for k in CAR_LOSS) + buffers
+    hoisting = d["hoisting.stored_energy"] - (sum(d[f"hoisting.{k}"] for k in HOISTING_IN)
+                                             - d["hoisting.work_pulleys"]
+                                             - sum(d[f"hoisting.{k}"] for k in HOISTING_LOSS))
+    car = d["car.energy"] - (d["car.work_ropes"] + sum(d[f"car.{k}"] for k in CAR_IN)
+                             - sum(d[f"car.{k}"] for k in CAR_LOSS))
+    return {"terms": d, "stored_change": stored, "work_in": put_in, "buffers": buffers,
+            "lost": lost, "error": stored - put_in + lost, "hoisting_residual": hoisting,
+            "car_residual": car, "cut_mismatch": d["car.work_ropes"] - d["hoisting.work_pulleys"]}
+
+
+def kinetic_energy(res: Results, t: float, masses: dict[str, float]) -> float:
+    """Kinetic energy at time t of the named velocity columns with their masses (or
+    inertias for angular speeds)."""
+    total = 0.0
+    for col, m in masses.items():
+        tc, v = _column(res, col)
+        total += 0.5 * m * float(np.interp(t, tc, v)) ** 2
+    return total
+
+
 def impact_pulse(res: Results, buffer: str, duration: float, dt: float = 1e-3) -> np.ndarray:
     """The buffer force over `duration` s from the impact, on a grid of dt."""
     t, f = _column(res, f"safety.{buffer}_buffer_force")

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.signal import welch
 
 from .effects import CATALOGUE
-from .loadcases import buffer_run, impact_pulse, sag_bounce
+from .loadcases import buffer_run, energy_balance, impact_pulse, kinetic_energy, sag_bounce
 from .results import Results, read_results
 from .run import simulate
 from .spec import load_spec
@@ -161,7 +161,19 @@ def _car_buffer_rows(results: dict[str, Results], spec) -> list[Row]:
     no_buffer = ("the thesis gives no buffer polynomial or damping (ours are assumed: "
                  "2e5 d + 5e7 d^3 N, 3 kN.s/m) nor the brake delays (ours 0.15 / 0.2 s)")
     one, two = m["1pad_0kg"], m["2pads_0kg"]
+    run = results["car_buffer_2pads_0kg"]
+    t_imp = two["impact_s"]
+    balance = energy_balance(run, t_imp - 0.3, float(run.time[-1]))
+    ke = kinetic_energy(run, t_imp, {"car.velocity": c["car_mass"] + c["load"],
+                                     "hoisting.cwt_velocity": c["cwt_mass"],
+                                     "hoisting.sheave_speed": c["sheave_inertia"]})
     return [
+        _row("4.3.2", "car buffer run: energy balance error, % of the kinetic energy at "
+             "impact", "-", 100 * balance["error"] / ke, "%", abs(balance["error"]) < 0.05 * ke,
+             "predicted", f"{ke:.0f} J at impact; stored {balance['stored_change']:.0f} J, "
+             f"put in {balance['work_in']:.0f} J, lost {balance['lost']:.0f} J (buffer "
+             f"{balance['buffers']:.0f} J); the rest is the integrators' loss in the ropes' "
+             "snatches"),
         _row("4.3.2", "car buffer impact, from motion start", "15.54 s (with an unknown "
              "start delay)", one["impact_from_start_s"], "s", ("abs", 0.05), "predicted",
              "against the profile's kinematics to the buffer: "

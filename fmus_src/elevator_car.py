@@ -109,6 +109,7 @@ class elevator_car(CosimSlave):
         r("flat_roller_angle", "parameter", "rad", math.pi, "roller angle at the start (0: the "
           "flat on the rail)")
         self.integer("seed", "parameter", 0)
+        self.integer("energy_audit", "parameter", 0, "1: integrate the work and loss outputs")
         r("rope_force", "input", "N", 0.0, "upward on the car pulleys")
         r("hang_force", "input", "N", 0.0, "downward: travelling cable and chain")
         r("buffer_force", "input", "N", 0.0, "upward, from the car buffer")
@@ -132,6 +133,13 @@ class elevator_car(CosimSlave):
         r("shoe_normal", "output", "N", 0.0, "sum of the shoes' normal forces")
         r("flat_roller_contact", "output", "m", 0.0, "radial displacement of the flat "
           "roller's contact")
+        # energy audit (energy_audit = 1), vertical, cumulative from the start
+        r("work_ropes", "output", "J", 0.0, "by the rope force on the sling")
+        r("work_hang", "output", "J", 0.0, "by the travelling cable and chain")
+        r("work_buffer", "output", "J", 0.0, "by the car buffer")
+        r("work_body", "output", "J", 0.0, "by load changes and noise on the car body")
+        r("loss_friction", "output", "J", 0.0, "guide shoes and safety gear")
+        r("loss_damping", "output", "J", 0.0, "pads and floor")
         for shoe in SHOES:
             r(f"shoe_{shoe}_fx", "output", "N", 0.0, f"rail force on shoe {shoe} in x")
             r(f"shoe_{shoe}_fy", "output", "N", 0.0, f"rail force on shoe {shoe} in y")
@@ -245,6 +253,7 @@ class elevator_car(CosimSlave):
                 raise ValueError(f"flat_roller_depth = {self.flat_roller_depth} m: must be "
                                  f"below the roller radius {0.5 * self.flat_roller_diameter} m")
             self._flat_at = 4 * self.flat_roller_axis + self.flat_roller_shoe
+        self._audit = [0.0] * 6  # ropes, hang, buffer, body, friction, damping
         self._chx_list = np.where(_LEFT, 0, 2).tolist()
         self._chy_list = np.where(_LEFT, 1, 3).tolist()
         self._lat_in = np.zeros(24)
@@ -319,6 +328,7 @@ class elevator_car(CosimSlave):
         f_s0 = self.rope_force - self.hang_force - self._w0 + self.buffer_force
         f_b0 = -self._dm * g
         x = self._x
+        audit = self._audit if self.energy_audit else None
         for i in range(n):
             noise = self._noise.at(t + i * self._h) if self._noise.active else _ZERO3
             # lateral: rails at the shoes now, then an exact step with them held
@@ -343,14 +353,32 @@ class elevator_car(CosimSlave):
             f_b = f_b0 + noise[0]
             nxt = self._phi @ x + self._gam[:, 0] * f_s + self._gam[:, 1] * f_b
             cap = self.gear_force
+            f_g = 0.0
             if cap > 0.0:  # friction on the sling: stick if the stopping force is within cap
                 f_stop = -nxt[1] / self._gam[1, 0]
                 f_g = f_stop if abs(f_stop) <= cap else -math.copysign(cap, nxt[1])
                 nxt = nxt + self._gam[:, 0] * f_g
+            if audit is not None:
+                self._account(audit, x, nxt, f_b, self._friction + f_g)
             x = nxt
         self._x = x
         self._outputs(f_s, f_b0)
         return True
+
+    def _account(self, audit: list, x: np.ndarray, nxt: np.ndarray, f_b: float,
+                 f_loss: float) -> None:
+        """Work of the held forces over a substep (exact: force x displacement) and the
+        dampers' loss (trapezoid)."""
+        du, dub = nxt[0] - x[0], nxt[2] - x[2]
+        audit[0] += self.rope_force * du
+        audit[1] -= self.hang_force * du
+        audit[2] += self.buffer_force * du
+        audit[3] += f_b * dub
+        audit[4] -= f_loss * du
+        cp, cf = self.pad_damping, self._cf
+        p0 = cp * (x[1] - x[3]) ** 2 + cf * (x[3] - x[5]) ** 2
+        p1 = cp * (nxt[1] - nxt[3]) ** 2 + cf * (nxt[3] - nxt[5]) ** 2
+        audit[5] += 0.5 * self._h * (p0 + p1)
 
     def _outputs(self, f_s, f_b):
         x = self._x
@@ -380,6 +408,9 @@ class elevator_car(CosimSlave):
         for k, shoe in enumerate(SHOES):
             setattr(self, f"shoe_{shoe}_fx", float(self._shoe_f[k]))
             setattr(self, f"shoe_{shoe}_fy", float(self._shoe_f[4 + k]))
+        if self.energy_audit:
+            (self.work_ropes, self.work_hang, self.work_buffer, self.work_body,
+             self.loss_friction, self.loss_damping) = self._audit
         dp, df = x[0] - x[2], x[2] - x[4]
         self.energy = (0.5 * (ms * x[1] ** 2 + mb * x[3] ** 2 + mf * x[5] ** 2)
                        + 0.5 * self.pad_stiffness * dp ** 2 + 0.5 * self._kf * df ** 2

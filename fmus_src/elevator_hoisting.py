@@ -73,6 +73,7 @@ class elevator_hoisting(CosimSlave):
         r("noise_psd", "parameter", "N2/Hz", 0.0, "white vertical force on the motor")
         r("noise_dt", "parameter", "s", 1e-3)
         self.integer("seed", "parameter", 0)
+        self.integer("energy_audit", "parameter", 0, "1: integrate the work and loss outputs")
         r("torque", "input", "N.m", 0.0, "air-gap torque")
         r("brake_torque", "input", "N.m", 1.0e4, "brake holding capacity")
         r("beam_position", "input", "m", 17.6)
@@ -94,6 +95,16 @@ class elevator_hoisting(CosimSlave):
         r("sheave_runout", "output", "m", 0.0, "groove centre lift by eccentricity")
         r("mount_deflection", "output", "m", 0.0, "motor lift from its static position")
         r("energy", "output", "J", 0.0, "kinetic, spring and gravity energy of this part")
+        # energy audit (energy_audit = 1), cumulative from the start
+        r("stored_energy", "output", "J", 0.0, "kinetic, mount, gravity, rope extension")
+        r("work_motor", "output", "J", 0.0, "by the air-gap torque")
+        r("work_weights", "output", "J", 0.0, "by the ropes' and the chain's weight, and noise")
+        r("work_buffer", "output", "J", 0.0, "by the counterweight buffer on the cwt")
+        r("work_pulleys", "output", "J", 0.0, "by the ropes on the car pulleys (leaves here)")
+        r("loss_brake", "output", "J", 0.0)
+        r("loss_ropes", "output", "J", 0.0, "in the ropes: damping and sliding over the sheave")
+        r("loss_slip", "output", "J", 0.0, "of loss_ropes: spring energy released by slip")
+        r("loss_mount", "output", "J", 0.0, "mount damping")
 
     # -- geometry and forces ---------------------------------------------------------------
     def _k(self, length: float) -> float:
@@ -136,6 +147,7 @@ class elevator_hoisting(CosimSlave):
                                                        + self.sheave_radius * self._theta / R)
         self._ratio = math.exp(self.traction_mu * self.wrap_angle) - 1.0
         self._noise = WhiteNoise(self.seed, [self.noise_psd], self.noise_dt)
+        self._audit = [0.0] * 8  # motor, weights, buffer, pulleys, brake, ropes, slip, mount
         self._outputs(t_c, t_w, ts_c, ts_w, hang_c)
 
     def _tensions(self, y_b, v_b, yw_top, vw):
@@ -153,6 +165,20 @@ class elevator_hoisting(CosimSlave):
         t_c = max(0.0, kc * ec + self.rope_beta * kc * dec)
         t_w = max(0.0, kw * ew + self.rope_beta * kw * dew)
         return t_c, t_w, kc, kw, lc, lw
+
+    def _stored_energy(self, y_b: float) -> float:
+        """Kinetic, mount spring, gravity (motor, counterweight) and the ropes' spring energy
+        of their extension (the audit's stored energy)."""
+        g, R, r = self.gravity, self.roping, self.sheave_radius
+        lc, lw = self._lengths(y_b, self._yw_top - self.cwt_top_offset)
+        lift = self._runout(self._theta, 0.0)[0]
+        q = r * self._theta + self._s
+        ec = q + self._z + lift - R * y_b + self._cc
+        ew = -q + self._z + lift - R * self._yw_top + self._cw
+        return (0.5 * self.sheave_inertia * self._w ** 2 + 0.5 * self.motor_mass * self._vz ** 2
+                + 0.5 * self.cwt_mass * self._vw ** 2 + 0.5 * self.mount_stiffness * self._z ** 2
+                + self.motor_mass * g * self._z + self.cwt_mass * g * self._yw_top
+                + 0.5 * self._k(lc) * max(ec, 0.0) ** 2 + 0.5 * self._k(lw) * max(ew, 0.0) ** 2)
 
     def _runout(self, theta: float, w: float) -> tuple[float, float]:
         """Lift of the groove circle's centre by the eccentricity, and its rate."""
@@ -210,6 +236,7 @@ class elevator_hoisting(CosimSlave):
                                    self._vw)
         noise = self._noise if self._noise.active else None
         ecc, phase = self.sheave_eccentricity, self.sheave_eccentricity_phase
+        audit = self._audit if self.energy_audit else None
         for i in range(n):
             # the car pulleys move on at their velocity through the step (first-order hold):
             # a held position would bias the rope force by about k v dt / 2
@@ -222,10 +249,12 @@ class elevator_hoisting(CosimSlave):
                 zr, vr = z + ecc * math.sin(theta + phase), vz + ecc * math.cos(theta + phase) * w
             else:
                 zr, vr = z, vz
+            lift0 = zr - z
             t_c = kc * (q + zr - R * y_b + cc + beta * (dq + vr - R * v_b))
             t_w = kw * (-q + zr - R * yw + cw + beta * (-dq + vr - R * vw))
             t_c, t_w = max(t_c, 0.0), max(t_w, 0.0)
             ts_c, ts_w = t_c + rho_g * lc / R, t_w + rho_g * lw / R
+            s0 = self._s
             if max(ts_c, ts_w) > (1.0 + ratio) * min(ts_c, ts_w):
                 t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw)
                 ts_c, ts_w = t_c + rho_g * lc / R, t_w + rho_g * lw / R
@@ -245,8 +274,29 @@ class elevator_hoisting(CosimSlave):
             hang_w = chain_g * (yw - off - lb)
             vw += h * (R * t_w - mw * g - hang_w + f_buf) / mw
             yw += h * vw
+            if audit is not None:  # work over this substep: force x displacement (new v)
+                dth, dz, dyw = h * w, h * vz, h * vw
+                audit[0] += tq * dth
+                audit[1] += (r * rho_g * (lw - lc) / R * dth - rho_g * (lc + lw) / R * dz
+                             - hang_w * dyw + f_noise * dz)
+                audit[2] += f_buf * dyw
+                audit[3] += R * t_c * v_b * h
+                audit[4] -= tau_b * dth
+                # the ropes: the work the bodies do on them less their spring energy gained
+                ds = self._s - s0
+                d_lift = (ecc * math.sin(theta + phase) if ecc else 0.0) - lift0
+                ec = q + z - dz + lift0 - R * y_b + cc  # extensions at the substep's start
+                ew = -q + z - dz + lift0 - R * (yw - dyw) + cw
+                dc, dw = r * dth + dz + d_lift - R * v_b * h, -r * dth + dz + d_lift - R * dyw
+                e_c1, e_w1 = ec + ds + dc, ew - ds + dw
+                spring = 0.5 * (kc * (max(e_c1, 0.0) ** 2 - max(ec, 0.0) ** 2)
+                                + kw * (max(e_w1, 0.0) ** 2 - max(ew, 0.0) ** 2))
+                audit[5] += t_c * dc + t_w * dw - spring
+                audit[6] += 0.5 * (kc * (max(ec, 0.0) ** 2 - max(ec + ds, 0.0) ** 2)
+                                   + kw * (max(ew, 0.0) ** 2 - max(ew - ds, 0.0) ** 2))
+                audit[7] += h * cm * vz * vz
         self._theta, self._w, self._z, self._vz, self._yw_top, self._vw = theta, w, z, vz, yw, vw
-        y_b = y_b0 + v_b * dt
+        y_b = self._y_b = y_b0 + v_b * dt
         t_c, t_w, kc, kw, lc, lw = self._tensions(y_b, v_b, self._yw_top, self._vw)
         t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw, commit=False)
         hang_c, _ = self._hang(y_car0 + v_b * dt, self._yw_top - self.cwt_top_offset)
@@ -268,6 +318,10 @@ class elevator_hoisting(CosimSlave):
         self.mount_deflection = self._z - self._z0
         lc, lw = self._lengths(self.beam_position, self.cwt_position)
         kc, kw = self._k(lc), self._k(lw)
+        if self.energy_audit:
+            (self.work_motor, self.work_weights, self.work_buffer, self.work_pulleys,
+             self.loss_brake, self.loss_ropes, self.loss_slip, self.loss_mount) = self._audit
+            self.stored_energy = self._stored_energy(self._y_b)
         self.energy = (0.5 * self.sheave_inertia * self._w ** 2
                        + 0.5 * self.motor_mass * self._vz ** 2
                        + 0.5 * self.cwt_mass * self._vw ** 2

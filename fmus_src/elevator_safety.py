@@ -14,6 +14,11 @@ from __future__ import annotations
 from elevator_fmu_kit import CosimSlave
 
 
+def spring_energy(d: float, coeffs: list[float]) -> float:
+    """Energy in a buffer's spring at compression d: the integral of sum c_i d^i."""
+    return sum(c * d ** (i + 2) / (i + 2) for i, c in enumerate(coeffs)) if d > 0 else 0.0
+
+
 def buffer_force(d: float, dv: float, coeffs: list[float], damping: float) -> float:
     """Compression force of a buffer at compression d (> 0) and compression rate dv."""
     if d <= 0.0:
@@ -60,6 +65,10 @@ class elevator_safety(CosimSlave):
         r("cwt_buffer_force", "output", "N", 0.0, "compression force, up on the cwt")
         r("car_buffer_deflection", "output", "m", 0.0)
         r("cwt_buffer_deflection", "output", "m", 0.0)
+        r("car_buffer_absorbed", "output", "J", 0.0, "work of compression on the car buffer")
+        r("cwt_buffer_absorbed", "output", "J", 0.0, "work of compression on the cwt buffer")
+        r("car_buffer_elastic", "output", "J", 0.0, "spring energy in the car buffer now")
+        r("cwt_buffer_elastic", "output", "J", 0.0, "spring energy in the cwt buffer now")
         r("tripped", "output", "1", 0.0, "governor tripped")
         r("shut_down", "output", "1", 0.0, "safety chain open")
         r("t_trip", "output", "s", -1.0, "time the governor tripped")
@@ -81,7 +90,15 @@ class elevator_safety(CosimSlave):
         v = abs(self.car_velocity)
         d_car = self.car_buffer_top - self.car_position
         d_cwt = self.cwt_buffer_top - self.cwt_position
+        # absorbed: the force of the last step over this step's compression (held, as the
+        # car and the hoisting feel it)
+        self.car_buffer_absorbed += self.car_buffer_force * (max(d_car, 0)
+                                                             - self.car_buffer_deflection)
+        self.cwt_buffer_absorbed += self.cwt_buffer_force * (max(d_cwt, 0)
+                                                             - self.cwt_buffer_deflection)
         self.car_buffer_deflection, self.cwt_buffer_deflection = max(d_car, 0), max(d_cwt, 0)
+        self.car_buffer_elastic = spring_energy(d_car, self._car_c)
+        self.cwt_buffer_elastic = spring_energy(d_cwt, self._cwt_c)
         self.car_buffer_force = buffer_force(d_car, -self.car_velocity, self._car_c,
                                              self.car_buffer_damping)
         self.cwt_buffer_force = buffer_force(d_cwt, -self.cwt_velocity, self._cwt_c,

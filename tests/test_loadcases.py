@@ -12,7 +12,7 @@ import pytest
 from elevator_helpers import SPECS, sampled
 
 from cosim import load_spec, read_results
-from cosim.loadcases import buffer_run
+from cosim.loadcases import buffer_run, energy_balance, kinetic_energy
 from cosim.thesis_check import RUNS, thesis_check
 
 G = 9.81
@@ -104,3 +104,31 @@ def test_lines_scale_with_speed_within_one_percent(check):
     for line in ("supply line", "slot line"):
         assert rows[f"{line}: 0.63 m/s over 1 m/s"].ours == pytest.approx(0.63, rel=0.01)
     assert rows["motor-mount mode, no effects"].ours == pytest.approx(24.0, abs=2.0)
+
+
+def test_buffer_run_energy_balances(check):
+    """From 0.3 s before the impact to the end: the change of the stored energy (kinetic,
+    gravity and spring energy of car, counterweight, sheave and rotor, motor, ropes) equals
+    the work put in (motor until the torque is cut, weights of ropes and cable) less the
+    losses (brake, rope damping and slip, mount, pads and floor, shoes, and the buffer's
+    absorbed energy), within 5 % of the kinetic energy at impact (1280 J empty, 1595 J full).
+    The rest is the integrators' energy error in the ropes' snatches (symplectic Euler at
+    0.5 ms loses about 3-4 % there; at 0.25 ms less): it is a loss, never a gain. The car
+    FMU, stepped exactly, balances to within 0.5 J; the rope cut's two views of the ropes'
+    work on the car agree within 1.5 %."""
+    spec = load_spec(SPECS / "loadcases" / "car_buffer.yaml")
+    c = spec.constants
+    for name, load in (("car_buffer_2pads_0kg", 0.0), ("car_buffer_1pad_0kg", 0.0),
+                       ("car_buffer_2pads_630kg", 630.0)):
+        res = _run(check, name)
+        t_imp = buffer_run(res)["impact_s"]
+        b = energy_balance(res, t_imp - 0.3, float(res.time[-1]))
+        ke = kinetic_energy(res, t_imp, {"car.velocity": c["car_mass"] + load,
+                                         "hoisting.cwt_velocity": c["cwt_mass"],
+                                         "hoisting.sheave_speed": c["sheave_inertia"]})
+        assert ke > 1000.0
+        assert b["buffers"] > 150.0 and b["terms"]["hoisting.loss_brake"] > 100.0
+        assert b["terms"]["hoisting.loss_slip"] > 50.0  # the rope slides in the impact
+        assert -0.05 * ke < b["error"] < 0.0, (name, b)
+        assert abs(b["car_residual"]) < 0.5, name
+        assert abs(b["cut_mismatch"]) < 0.015 * ke, name

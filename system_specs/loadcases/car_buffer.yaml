@@ -16,12 +16,14 @@ components:
       target_floor: 1
   hoisting:
     parameters:
+      energy_audit: 1                    # work and loss outputs for the energy balance
       rope_fit_mass: "= car_mass"        # ropes cut for the empty car: loaded and levelled,
                                          # the car side stretches more, the cwt hangs lower
       initial_position: 6.0
   car:
     parameters:
       initial_position: 6.0
+      energy_audit: 1
 experiment:
   stop: 13.0
   record:

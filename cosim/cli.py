@@ -208,6 +208,19 @@ def cmd_thesis_check(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_study(args: argparse.Namespace) -> int:
+    from .study import run_study
+
+    m = run_study(args.study, Path(args.out), args.workers, args.scheduler,
+                  progress=not args.no_progress)
+    print(f"{m['study']}: {m['ok']} of {m['variants']} variants ok, {len(m['failed'])} "
+          f"failed; this run {m['ran_now']} in {m['last_run_wall_s']:.1f} s")
+    for vid in m["failed"][:10]:
+        print(f"  failed: {vid} (see {Path(args.out) / 'variants' / (vid + '.json')})")
+    print(f"wrote {Path(args.out) / 'results.parquet'}, results.csv, manifest.json")
+    return 0 if not m["failed"] else 1
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -265,6 +278,15 @@ def parser() -> argparse.ArgumentParser:
     tc.add_argument("--out", required=True, help="output folder (finished runs are reused)")
     tc.add_argument("--no-figures", action="store_true")
     tc.set_defaults(fn=cmd_thesis_check)
+    st = sub.add_parser("study", help="run a study's variants on Dask (resumable)")
+    st.add_argument("study")
+    st.add_argument("--out", required=True, help="study folder (finished variants are kept)")
+    st.add_argument("--workers", type=int, default=None, help="local worker processes "
+                    "(default: one per core)")
+    st.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    st.add_argument("--no-progress", action="store_true")
+    st.set_defaults(fn=cmd_study)
     g = sub.add_parser("graph", help="draw the connection graph (.png or .dot)")
     g.add_argument("spec")
     g.add_argument("--out", required=True)
@@ -283,7 +305,8 @@ def main(argv: list[str] | None = None) -> int:
         for line in problems:
             print(f"  {line}", file=sys.stderr)
         return 1
-    except (BuildError, FmuError, RecordingError, RuntimeError, OSError, ValueError) as exc:
+    except (BuildError, FmuError, RecordingError, RuntimeError, OSError, ValueError,
+            ImportError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
 

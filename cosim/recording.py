@@ -20,6 +20,8 @@ import yaml
 
 from .units import UnitError, conversion, parse_unit
 
+_FAST = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when present
+
 CHANNELS = ("acc_x", "acc_y", "acc_z", "position", "velocity", "motor_torque", "motor_speed",
             "motor_current_q")
 SI = {"time": "s", "acc_x": "m/s2", "acc_y": "m/s2", "acc_z": "m/s2", "position": "m",
@@ -63,7 +65,7 @@ def _read_sidecar(path: Path) -> dict | None:
     if not side.is_file():
         return None
     try:
-        data = yaml.safe_load(side.read_text(encoding="utf-8")) or {}
+        data = yaml.load(side.read_text(encoding="utf-8"), Loader=_FAST) or {}
     except yaml.YAMLError as exc:
         raise RecordingError(f"{side}: not valid YAML: {exc}") from None
     if not isinstance(data, dict):

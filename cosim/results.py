@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+_FAST = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when present
+
 
 @dataclass
 class Results:
@@ -35,5 +37,5 @@ def read_results(path: str | Path) -> Results:
             rows.append([float(x) if x else np.nan for x in line.rstrip("\n").split(",")])
     data = np.array(rows, dtype=float).reshape(-1, len(header))
     side = path.with_suffix(".yaml")
-    meta = yaml.safe_load(side.read_text(encoding="utf-8")) if side.is_file() else {}
+    meta = yaml.load(side.read_text(encoding="utf-8"), Loader=_FAST) if side.is_file() else {}
     return Results(data[:, 0], {h: data[:, i] for i, h in enumerate(header) if i}, meta or {})

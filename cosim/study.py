@@ -1,0 +1,250 @@
+"""`cosim study`: a study's variants on Dask (`dask.distributed`), resumable, into one table.
+
+Without a scheduler address a local cluster of worker processes (one thread each: our FMUs
+run Python) starts by itself; with `--scheduler tcp://HOST:PORT` the same study runs on an
+existing cluster. The client builds the FMUs once; each worker process extracts them once
+(`cosim.unzip`) and instantiates them per variant, in a fresh simulation that shares nothing
+with the one before. Each finished variant is written atomically to
+DIR/variants/ID.json (and its time series to DIR/series/ID.parquet when kept); a rerun skips
+them. A variant that fails is recorded with its error and its overrides; the rest go on.
+At the end DIR/results.parquet and results.csv hold one row per variant, DIR/manifest.json
+the FMUs' hashes, the package version and the study.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+from scipy.signal import welch
+
+from . import __version__
+from .study_spec import Study, Variant, load_study
+
+BANDS = ((0.5, 10.0), (10.0, 40.0), (40.0, 100.0), (100.0, 250.0))
+SERIES = ("car.acc_x", "car.acc_y", "car.acc_z", "car.position", "car.velocity")
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def measures_of(csv: Path, wanted: list[str]) -> dict[str, float]:
+    """The study's measures of one ride: p2p per axis and phase (thesis filters, mg), the
+    kinematics, and band RMS per axis at constant speed (mg)."""
+    from .analysis import AXES, kinematics, vibration
+    from .recording import read_ride
+    from .ride import G_MG
+
+    ride = read_ride(csv)
+    kin = kinematics(ride)
+    out: dict[str, float] = {}
+    if "kinematics" in wanted:
+        out.update({f"kin_{k}": float(v) for k, v in kin["figures"].items()})
+    if "p2p" in wanted:
+        vib = vibration(ride, kin["phases"], kin["position"])["thesis"]
+        for axis in AXES:
+            for phase, m in vib[axis].items():
+                out[f"p2p_{axis}_{phase}_mg"] = m["max_p2p_mg"]
+    if "bands" in wanted:
+        a, b = kin["phases"].get("constant_speed", (ride.t[0], ride.t[-1]))
+        w = (ride.t >= a) & (ride.t <= b)
+        for axis in AXES:
+            if w.sum() < 256:
+                continue
+            f, p = welch(ride[axis][w], fs=ride.fs, nperseg=min(2048, int(w.sum())))
+            for lo, hi in BANDS:
+                sel = (f >= lo) & (f < hi)
+                out[f"band_{axis}_{lo:g}_{hi:g}Hz_rms_mg"] = float(
+                    np.sqrt(np.sum(p[sel]) * (f[1] - f[0])) / G_MG)
+    return out
+
+
+def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: bool
+                ) -> dict:
+    """Run one variant (in a worker): simulate, measure, write DIR/variants/ID.json."""
+    from .results import read_results
+    from .run import simulate
+
+    out_dir = Path(out)
+    record = {k: v[k] for k in ("id", "base", "case", "direction", "seed")}
+    record.update({"sets": v["sets"], "params": v["params"], "worker_pid": os.getpid()})
+    t0 = time.perf_counter()
+    try:
+        with tempfile.TemporaryDirectory(prefix="cosim_variant_") as tmp:
+            csv = Path(tmp) / "run.csv"
+            run = simulate(base, csv, overrides=v["sets"], seed=v["seed"], stop_time=v["stop"])
+            t_sim = time.perf_counter() - t0
+            record["measures"] = measures_of(csv, measures)
+            if keep_series:
+                import pandas as pd
+
+                res = read_results(csv)
+                frame = pd.DataFrame({"time": res.time, **{c: res[c] for c in SERIES
+                                                           if c in res.columns}})
+                dest = out_dir / "series" / f"{v['id']}.parquet"
+                tmp_pq = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
+                frame.to_parquet(tmp_pq, index=False)
+                os.replace(tmp_pq, dest)
+            record.update(status="ok", simulation_s=t_sim, sim_wall_s=run.wall_time,
+                          fmus={c: i.sha256 for c, i in run.plan.infos.items()})
+    except Exception as exc:  # the variant is recorded as failed; the study goes on
+        record.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+    record["variant_s"] = time.perf_counter() - t0
+    _write_atomic(out_dir / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
+    return record
+
+
+def finished(out: Path, vid: str) -> bool:
+    path = out / "variants" / f"{vid}.json"
+    if not path.is_file():
+        return False
+    try:
+        return json.loads(path.read_text(encoding="utf-8")).get("status") == "ok"
+    except ValueError:
+        return False
+
+
+class Progress:
+    """One line on stderr: done / failed / remaining and the time left."""
+
+    def __init__(self, total: int, skipped: int, stream=sys.stderr):
+        self.total, self.done, self.failed, self.skipped = total, 0, 0, skipped
+        self.t0, self.stream = time.perf_counter(), stream
+
+    def update(self, ok: bool) -> None:
+        self.done += ok
+        self.failed += not ok
+        n = self.done + self.failed
+        left = self.total - n
+        rate = (time.perf_counter() - self.t0) / n
+        bar = "#" * int(30 * n / max(self.total, 1))
+        self.stream.write(f"\r[{bar:30}] done {self.done + self.skipped}, failed "
+                          f"{self.failed}, remaining {left}, about {rate * left:.0f} s left ")
+        self.stream.flush()
+
+    def close(self) -> None:
+        self.stream.write("\n")
+        self.stream.flush()
+
+
+def _client(workers: int | None, scheduler: str | None):
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise ValueError("studies run on Dask: pip install 'elevator-cosim[studies]'") from None
+
+    if scheduler:
+        return Client(scheduler), None
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                           processes=True, dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def _prebuild(study: Study) -> dict[str, dict[str, str]]:
+    """Build every base's FMUs once, on the client; their hashes for the manifest."""
+    from .run import prepare
+
+    return {label: {c: i.sha256 for c, i in prepare(path).infos.items()}
+            for label, path in study.bases.items()}
+
+
+def run_study(path: str | Path, out: str | Path, workers: int | None = None,
+              scheduler: str | None = None, progress: bool = True,
+              log: Callable[[str], None] = print) -> dict:
+    """Run (or resume) a study; returns the summary written to DIR/manifest.json."""
+    study = load_study(path)
+    out = Path(out)
+    (out / "variants").mkdir(parents=True, exist_ok=True)
+    if study.keep_series:
+        (out / "series").mkdir(exist_ok=True)
+    variants = study.variants()
+    todo = [v for v in variants if not finished(out, v.id)]
+    log(f"{study.name}: {len(variants)} variants, {len(variants) - len(todo)} finished "
+        f"before, {len(todo)} to run")
+    fmus = _prebuild(study)
+    t0 = time.perf_counter()
+    if todo:
+        _dispatch(study, todo, out, workers, scheduler, progress, len(variants) - len(todo))
+    wall = time.perf_counter() - t0
+    table = collect(out, variants)
+    manifest = {"study": study.name, "file": str(study.file),
+                "study_sha256": hashlib.sha256(study.file.read_bytes()).hexdigest(),
+                "study_content": study.raw, "package_version": __version__, "fmus": fmus,
+                "variants": len(variants), "ok": int(sum(r["status"] == "ok" for r in table)),
+                "failed": [r["id"] for r in table if r["status"] != "ok"],
+                "last_run_wall_s": wall, "ran_now": len(todo)}
+    _write_atomic(out / "manifest.json", json.dumps(manifest, indent=1, default=str))
+    return manifest
+
+
+def _dispatch(study: Study, todo: list[Variant], out: Path, workers, scheduler, progress,
+              skipped: int) -> None:
+    from distributed import as_completed
+
+    client, cluster = _client(workers, scheduler)
+    try:
+        futures = [client.submit(run_variant, asdict(v), str(study.bases[v.base]), str(out),
+                                 study.measures, study.keep_series, key=f"variant-{v.id}",
+                                 pure=False) for v in todo]
+        bar = Progress(len(todo) + skipped, skipped) if progress else None
+        for fut in as_completed(futures):
+            try:
+                ok = fut.result()["status"] == "ok"
+            except Exception as exc:  # the worker died: record it, go on
+                vid = fut.key.removeprefix("variant-")
+                _write_atomic(out / "variants" / f"{vid}.json", json.dumps(
+                    {"id": vid, "status": "failed", "error": f"worker lost: {exc}"}))
+                ok = False
+            if bar:
+                bar.update(ok)
+        if bar:
+            bar.close()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def collect(out: Path, variants: list[Variant]) -> list[dict]:
+    """One row per variant (parameters, seed, measures, status) into results.parquet/.csv."""
+    import pandas as pd
+
+    rows = []
+    for v in variants:
+        path = out / "variants" / f"{v.id}.json"
+        rec = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {
+            "status": "not run"}
+        row = {"id": v.id, "base": v.base, "case": v.case, "direction": v.direction,
+               "seed": v.seed, "status": rec.get("status"), "error": rec.get("error", ""),
+               "sets": " ".join(v.sets), **{f"param {k}": val for k, val in v.params.items()},
+               **rec.get("measures", {}), "variant_s": rec.get("variant_s", np.nan),
+               "simulation_s": rec.get("simulation_s", np.nan)}
+        rows.append(row)
+    frame = pd.DataFrame(rows)
+    for col in frame.columns:  # mixed parameter columns (numbers and strings): as text
+        if frame[col].dtype == object and col not in ("id", "base", "case", "direction",
+                                                       "status", "error", "sets"):
+            frame[col] = frame[col].astype(str)
+    _frame_atomic(frame, out / "results.parquet", "parquet")
+    _frame_atomic(frame, out / "results.csv", "csv")
+    return rows
+
+
+def _frame_atomic(frame, path: Path, kind: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    if kind == "parquet":
+        frame.to_parquet(tmp, index=False)
+    else:
+        frame.to_csv(tmp, index=False)
+    os.replace(tmp, path)

@@ -1,0 +1,122 @@
+"""Studies on Dask: a local cluster of 2 workers, resuming, a failing variant, a real
+`dask scheduler` + `dask worker` on loopback, common random numbers."""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from elevator_helpers import SPECS
+
+from cosim.study import run_study
+from cosim.study_spec import StudyError, load_study
+
+SHORT = "controller.landings=0 6"  # a 6 m ride: 15 s simulated, 3 s at constant speed
+
+
+def _study(tmp_path, name, cases, **extra):
+    doc = {"name": name, "bases": {"E1": str(SPECS / "elevator1.yaml")},
+           "variants": {"one_at_a_time": cases}, "directions": ["down"],
+           "measures": ["p2p", "kinematics", "bands"], **extra}
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return path
+
+
+def test_local_cluster_resume_and_a_failing_variant(tmp_path):
+    path = _study(tmp_path, "small", {"default": [SHORT],
+                                      "load_630": [SHORT, "constants.load=630"],
+                                      "bad": [SHORT, "car.no_such_parameter=1"]})
+    out = tmp_path / "out"
+    m = run_study(path, out, workers=2, progress=False, log=lambda _: None)
+    assert m["variants"] == 3 and m["ok"] == 2 and m["failed"] == ["E1__bad__down__s1"]
+    bad = json.loads((out / "variants" / "E1__bad__down__s1.json").read_text())
+    assert "no_such_parameter" in bad["error"] and SHORT in bad["sets"]
+    table = pd.read_parquet(out / "results.parquet")
+    assert list(table["status"]) == ["ok", "ok", "failed"]
+    assert (pd.read_csv(out / "results.csv")["id"] == table["id"]).all()
+    ok = table[table["status"] == "ok"]
+    assert ok["kin_max_speed_m_s"].between(0.9, 1.05).all()
+    assert (ok["p2p_acc_z_constant_speed_mg"] > 1.0).all()
+    pids = {json.loads((out / "variants" / f"{v}.json").read_text())["worker_pid"]
+            for v in ok["id"]}
+    assert os.getpid() not in pids  # ran in worker processes
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert set(manifest["fmus"]["E1"]) == {"controller", "drive", "hoisting", "car", "safety"}
+    assert manifest["package_version"]
+    stamp = (out / "variants" / "E1__default__down__s1.json").stat().st_mtime_ns
+    again = run_study(path, out, workers=2, progress=False, log=lambda _: None)
+    assert again["ran_now"] == 1  # only the failed one is tried again
+    assert (out / "variants" / "E1__default__down__s1.json").stat().st_mtime_ns == stamp
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_study_on_a_real_scheduler_and_worker(tmp_path):
+    port = _free_port()
+    env = dict(os.environ)
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler",
+                               "--host", "127.0.0.1", "--port", str(port),
+                               "--dashboard-address", ":0"], env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        time.sleep(2.0)
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", f"tcp://127.0.0.1:{port}",
+             "--nthreads", "1", "--nworkers", "1", "--dashboard-address", ":0"], env=env,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        path = _study(tmp_path, "remote", {"default": [SHORT]})
+        m = run_study(path, tmp_path / "out", scheduler=f"tcp://127.0.0.1:{port}",
+                      progress=False, log=lambda _: None)
+        assert m["ok"] == 1 and not m["failed"]
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+@pytest.mark.parametrize("policy", ["common", "independent"])
+def test_common_random_numbers_give_the_same_noise(tmp_path, policy):
+    """A tilted sensor changes acc_x only: with common random numbers acc_z (driven by the
+    same white noise) is bit-identical between the variants; with independent seeds not."""
+    path = _study(tmp_path, policy, {"level": [SHORT], "tilted": [SHORT,
+                                                                  "car.sensor_tilt_x=0.01"]},
+                  seeds={"policy": policy, "seed": 5}, keep_series=True)
+    out = tmp_path / "out"
+    m = run_study(path, out, workers=2, progress=False, log=lambda _: None)
+    assert m["ok"] == 2
+    study = load_study(path)
+    a, b = (pd.read_parquet(out / "series" / f"{v.id}.parquet") for v in study.variants())
+    same = np.array_equal(a["car.acc_z"].to_numpy(), b["car.acc_z"].to_numpy())
+    assert same == (policy == "common")
+    assert not np.array_equal(a["car.acc_x"].to_numpy(), b["car.acc_x"].to_numpy())
+
+
+def test_bad_study_specs_name_the_field(tmp_path):
+    for doc, field in (({"bases": {}}, "bases"),
+                       ({"bases": {"E1": "nowhere.yaml"}}, "bases.E1"),
+                       ({"bases": {"E1": str(SPECS / "elevator1.yaml")},
+                         "variants": {"grid": {}}}, "variants"),
+                       ({"bases": {"E1": str(SPECS / "elevator1.yaml")},
+                         "variants": {"one_at_a_time": {"a": []}},
+                         "seeds": {"policy": "shared"}}, "seeds.policy")):
+        path = tmp_path / "s.yaml"
+        path.write_text(yaml.safe_dump(doc))
+        with pytest.raises(StudyError, match=field.replace(".", r"\.")):
+            load_study(path)

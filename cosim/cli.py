@@ -212,13 +212,30 @@ def cmd_study(args: argparse.Namespace) -> int:
     from .study import run_study
 
     m = run_study(args.study, Path(args.out), args.workers, args.scheduler,
-                  progress=not args.no_progress)
+                  progress=not args.no_progress, figures=not args.no_figures)
     print(f"{m['study']}: {m['ok']} of {m['variants']} variants ok, {len(m['failed'])} "
           f"failed; this run {m['ran_now']} in {m['last_run_wall_s']:.1f} s")
     for vid in m["failed"][:10]:
         print(f"  failed: {vid} (see {Path(args.out) / 'variants' / (vid + '.json')})")
     print(f"wrote {Path(args.out) / 'results.parquet'}, results.csv, manifest.json")
     return 0 if not m["failed"] else 1
+
+
+def cmd_dataset(args: argparse.Namespace) -> int:
+    from .dataset import classify
+    from .study import run_study
+
+    m = run_study(args.study, Path(args.out), args.workers, args.scheduler,
+                  progress=not args.no_progress, figures=False)
+    print(f"{m['study']}: {m['ok']} of {m['variants']} labelled runs ok, "
+          f"{len(m['failed'])} failed")
+    r = classify(Path(args.out))
+    print(f"baseline classifier: {r['train_runs']} runs trained, {r['test_runs']} held out, "
+          f"accuracy {r['accuracy']:.2f}")
+    for label, rec in r["recall"].items():
+        print(f"  {label:24s} recall {rec:.2f}")
+    print(f"wrote {Path(args.out) / 'results.parquet'}, classifier.md, confusion.png")
+    return 0
 
 
 def parser() -> argparse.ArgumentParser:
@@ -286,7 +303,16 @@ def parser() -> argparse.ArgumentParser:
     st.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
     st.add_argument("--no-progress", action="store_true")
+    st.add_argument("--no-figures", action="store_true")
     st.set_defaults(fn=cmd_study)
+    ds = sub.add_parser("dataset", help="run a labelled fault dataset and score a baseline "
+                                         "classifier on held-out seed groups")
+    ds.add_argument("study")
+    ds.add_argument("--out", required=True)
+    ds.add_argument("--workers", type=int, default=None)
+    ds.add_argument("--scheduler", default=None, metavar="ADDRESS")
+    ds.add_argument("--no-progress", action="store_true")
+    ds.set_defaults(fn=cmd_dataset)
     g = sub.add_parser("graph", help="draw the connection graph (.png or .dot)")
     g.add_argument("spec")
     g.add_argument("--out", required=True)

@@ -8,7 +8,8 @@ with the one before. Each finished variant is written atomically to
 DIR/variants/ID.json (and its time series to DIR/series/ID.parquet when kept); a rerun skips
 them. A variant that fails is recorded with its error and its overrides; the rest go on.
 At the end DIR/results.parquet and results.csv hold one row per variant, DIR/manifest.json
-the FMUs' hashes, the package version and the study.
+the FMUs' hashes, the package version and the study; DIR/trends.md and the bar charts
+(`cosim.study_report`) what the study shows.
 """
 
 from __future__ import annotations
@@ -29,7 +30,8 @@ from scipy.signal import welch
 from . import __version__
 from .study_spec import Study, Variant, load_study
 
-BANDS = ((0.5, 10.0), (10.0, 40.0), (40.0, 100.0), (100.0, 250.0))
+BANDS = ((0.5, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 10.0), (10.0, 20.0), (20.0, 40.0),
+         (40.0, 80.0), (80.0, 160.0))
 SERIES = ("car.acc_x", "car.acc_y", "car.acc_z", "car.position", "car.velocity")
 
 
@@ -41,7 +43,9 @@ def _write_atomic(path: Path, text: str) -> None:
 
 def measures_of(csv: Path, wanted: list[str]) -> dict[str, float]:
     """The study's measures of one ride: p2p per axis and phase (thesis filters, mg), the
-    kinematics, and band RMS per axis at constant speed (mg)."""
+    kinematics, band RMS per axis at constant speed (mg), and statics: the lateral means at
+    standstill before the ride (mg: a tilt) and the motor torque's mean and its spread at
+    constant speed (N.m), where recorded."""
     from .analysis import AXES, kinematics, vibration
     from .recording import read_ride
     from .ride import G_MG
@@ -56,6 +60,16 @@ def measures_of(csv: Path, wanted: list[str]) -> dict[str, float]:
         for axis in AXES:
             for phase, m in vib[axis].items():
                 out[f"p2p_{axis}_{phase}_mg"] = m["max_p2p_mg"]
+    if "statics" in wanted:
+        a, b = kin["phases"]["standstill_before"]
+        still = (ride.t >= a) & (ride.t <= max(b - 0.2, a + 0.1))
+        for axis in ("acc_x", "acc_y"):
+            out[f"stat_{axis}_standstill_mg"] = float(np.mean(ride[axis][still]) / G_MG)
+        if ride.has("motor_torque"):
+            a, b = kin["phases"].get("constant_speed", (ride.t[0], ride.t[-1]))
+            w = (ride.t >= a) & (ride.t <= b) & np.isfinite(ride["motor_torque"])
+            out["stat_torque_constant_speed_N_m"] = float(np.mean(ride["motor_torque"][w]))
+            out["stat_torque_spread_N_m"] = float(np.std(ride["motor_torque"][w]))
     if "bands" in wanted:
         a, b = kin["phases"].get("constant_speed", (ride.t[0], ride.t[-1]))
         w = (ride.t >= a) & (ride.t <= b)
@@ -77,7 +91,7 @@ def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: 
     from .run import simulate
 
     out_dir = Path(out)
-    record = {k: v[k] for k in ("id", "base", "case", "direction", "seed")}
+    record = {k: v[k] for k in ("id", "base", "case", "direction", "seed", "label")}
     record.update({"sets": v["sets"], "params": v["params"], "worker_pid": os.getpid()})
     t0 = time.perf_counter()
     try:
@@ -101,8 +115,19 @@ def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: 
     except Exception as exc:  # the variant is recorded as failed; the study goes on
         record.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     record["variant_s"] = time.perf_counter() - t0
+    record["worker_rss_mb"], record["finished_at"] = _rss_mb(), time.time()
     _write_atomic(out_dir / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
     return record
+
+
+def _rss_mb() -> float:
+    """This process's resident memory now (MiB)."""
+    try:
+        import psutil
+
+        return psutil.Process().memory_info().rss / 2**20
+    except ImportError:
+        return float("nan")
 
 
 def finished(out: Path, vid: str) -> bool:
@@ -161,7 +186,7 @@ def _prebuild(study: Study) -> dict[str, dict[str, str]]:
 
 def run_study(path: str | Path, out: str | Path, workers: int | None = None,
               scheduler: str | None = None, progress: bool = True,
-              log: Callable[[str], None] = print) -> dict:
+              log: Callable[[str], None] = print, figures: bool = True) -> dict:
     """Run (or resume) a study; returns the summary written to DIR/manifest.json."""
     study = load_study(path)
     out = Path(out)
@@ -185,6 +210,10 @@ def run_study(path: str | Path, out: str | Path, workers: int | None = None,
                 "failed": [r["id"] for r in table if r["status"] != "ok"],
                 "last_run_wall_s": wall, "ran_now": len(todo)}
     _write_atomic(out / "manifest.json", json.dumps(manifest, indent=1, default=str))
+    if manifest["ok"]:
+        from .study_report import study_report
+
+        study_report(out, figures)
     return manifest
 
 
@@ -226,15 +255,19 @@ def collect(out: Path, variants: list[Variant]) -> list[dict]:
         rec = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {
             "status": "not run"}
         row = {"id": v.id, "base": v.base, "case": v.case, "direction": v.direction,
-               "seed": v.seed, "status": rec.get("status"), "error": rec.get("error", ""),
+               "seed": v.seed, "label": v.label, "status": rec.get("status"),
+               "error": rec.get("error", ""),
                "sets": " ".join(v.sets), **{f"param {k}": val for k, val in v.params.items()},
                **rec.get("measures", {}), "variant_s": rec.get("variant_s", np.nan),
-               "simulation_s": rec.get("simulation_s", np.nan)}
+               "simulation_s": rec.get("simulation_s", np.nan),
+               "worker_pid": rec.get("worker_pid", -1),
+               "worker_rss_mb": rec.get("worker_rss_mb", np.nan),
+               "finished_at": rec.get("finished_at", np.nan)}
         rows.append(row)
     frame = pd.DataFrame(rows)
     for col in frame.columns:  # mixed parameter columns (numbers and strings): as text
         if frame[col].dtype == object and col not in ("id", "base", "case", "direction",
-                                                       "status", "error", "sets"):
+                                                       "status", "error", "sets", "label"):
             frame[col] = frame[col].astype(str)
     _frame_atomic(frame, out / "results.parquet", "parquet")
     _frame_atomic(frame, out / "results.csv", "csv")

@@ -7,6 +7,11 @@
       factorial: {constants.load: [80, 630], constants.speed: [0.63, 1.0]}
       samples: {n: 20, seed: 7, parameters: {constants.load: {uniform: [0, 630]},
                                               car.shoe_mu: {choice: [0.05, 0.2]}}}
+      dataset: {runs_per_class: 12, seed: 3,      # labelled fault data: each class draws
+                classes: {healthy: {},            # its parameters (severity) per run, over
+                          flat_roller: {car.flat_roller_depth: {uniform: [1e-4, 4e-4]}}},
+                nuisance: {constants.load: {uniform: [100, 400]},   # random conditions;
+                           direction: {choice: [down, up]}}}        # independent seeds
     directions: [down, up]         # top floor -> 1st and back (default: [down])
     seeds: {policy: common, seed: 1, repeats: 1, noise: 0}   # common | independent; noise:
                                    # extra seeds of the first case, for the run-to-run noise
@@ -33,8 +38,8 @@ from .report import landings_of
 from .spec import load_spec
 from .yamlsrc import YamlError, load_yaml, plain
 
-KINDS = ("one_at_a_time", "factorial", "samples")
-MEASURES = ("p2p", "kinematics", "bands")
+KINDS = ("one_at_a_time", "factorial", "samples", "dataset")
+MEASURES = ("p2p", "kinematics", "bands", "statics")
 POLICIES = ("common", "independent")
 DIRECTIONS = ("down", "up")
 
@@ -53,6 +58,7 @@ class Variant:
     sets: list[str]
     stop: float
     params: dict = field(default_factory=dict)
+    label: str = ""
 
 
 @dataclass
@@ -70,6 +76,8 @@ class Study:
     keep_series: bool
     stop_time: float | None
     raw: dict
+    labels: dict[str, str] = field(default_factory=dict)        # dataset: case -> class
+    case_directions: dict[str, str] = field(default_factory=dict)
 
     def variants(self) -> list[Variant]:
         out = []
@@ -81,7 +89,8 @@ class Study:
                     spec_case = load_spec(path, sets)
                 except ValueError:
                     spec_case = spec  # a bad case fails in its run and is recorded there
-                for direction in self.directions:
+                for direction in ([self.case_directions[case]] if case in
+                                  self.case_directions else self.directions):
                     ride, stop = ride_sets(spec_case, direction, sets)
                     first = case == next(iter(self.cases))
                     for rep in range(self.repeats + (self.noise if first else 0)):
@@ -90,8 +99,8 @@ class Study:
                                          .generate_state(1)[0] % 2**31))
                         vid = f"{base}__{case}__{direction}__s{seed}"
                         out.append(Variant(vid, base, case, direction, seed,
-                                           list(sets) + ride,
-                                           self.stop_time or stop, _params(sets)))
+                                           list(sets) + ride, self.stop_time or stop,
+                                           _params(sets), self.labels.get(case, "")))
                     index += 1
         return out
 
@@ -123,6 +132,41 @@ def ride_sets(spec, direction: str, sets: list[str]) -> tuple[list[str], float]:
     return [r for r in ride if r.split("=", 1)[0] not in given], stop
 
 
+def _draw(rng, dist: dict, where: str):
+    (name, arg), = dist.items()
+    if name == "uniform":
+        return float(rng.uniform(*arg))
+    if name == "normal":
+        return float(rng.normal(*arg))
+    if name == "choice":
+        return arg[int(rng.integers(len(arg)))]
+    raise StudyError(f"{where}: {name!r} (valid: uniform, normal, choice)")
+
+
+def _dataset(body, where: str) -> tuple[dict, dict, dict]:
+    """Cases, their labels and their directions of a labelled fault dataset."""
+    n, classes = body.get("runs_per_class"), body.get("classes") or {}
+    if not isinstance(n, int) or n < 1 or not isinstance(classes, dict) or not classes:
+        raise StudyError(f"{where}: dataset: runs_per_class (a positive integer) and classes")
+    rng = np.random.default_rng(body.get("seed", 0))
+    cases, labels, directions = {}, {}, {}
+    for label, params in classes.items():
+        for i in range(n):
+            case = f"{label}__{i:04d}"
+            sets = [f"{k}={_draw(rng, d, f'{where}: dataset.classes.{label}.{k}')}"
+                    for k, d in (params or {}).items()]
+            for k, d in (body.get("nuisance") or {}).items():
+                value = _draw(rng, d, f"{where}: dataset.nuisance.{k}")
+                if k == "direction":
+                    if value not in DIRECTIONS:
+                        raise StudyError(f"{where}: dataset.nuisance.direction: {value!r}")
+                    directions[case] = value
+                else:
+                    sets.append(f"{k}={value}")
+            cases[case], labels[case] = sets + list(body.get("fixed") or []), str(label)
+    return cases, labels, directions
+
+
 def _cases(kind: str, body, where: str) -> dict[str, list[str]]:
     if kind == "one_at_a_time":
         if not isinstance(body, dict) or not body:
@@ -145,17 +189,7 @@ def _cases(kind: str, body, where: str) -> dict[str, list[str]]:
     for i in range(n):
         sets = []
         for key, dist in params.items():
-            (name, arg), = dist.items()
-            if name == "uniform":
-                value = float(rng.uniform(*arg))
-            elif name == "normal":
-                value = float(rng.normal(*arg))
-            elif name == "choice":
-                value = arg[int(rng.integers(len(arg)))]
-            else:
-                raise StudyError(f"{where}: samples.parameters.{key}: {name!r} (valid: "
-                                 "uniform, normal, choice)")
-            sets.append(f"{key}={value}")
+            sets.append(f"{key}={_draw(rng, dist, f'{where}: samples.parameters.{key}')}")
         cases[f"sample_{i:04d}"] = sets
     return cases
 
@@ -183,15 +217,25 @@ def load_study(path: str | Path) -> Study:
     if not isinstance(variants, dict) or len(variants) != 1 or next(iter(variants)) not in KINDS:
         raise StudyError(f"{where}: variants: one of {', '.join(KINDS)}")
     kind, body = next(iter(variants.items()))
-    cases = _cases(kind, body, f"{where}: variants")
+    labels: dict = {}
+    case_dirs: dict = {}
+    if kind == "dataset":
+        if not isinstance(body, dict):
+            raise StudyError(f"{where}: variants.dataset: a mapping")
+        cases, labels, case_dirs = _dataset(body, f"{where}: variants")
+    else:
+        cases = _cases(kind, body, f"{where}: variants")
     directions = raw.get("directions", ["down"])
     if not directions or any(d not in DIRECTIONS for d in directions):
         raise StudyError(f"{where}: directions: {directions!r} (valid: down, up)")
     seeds = raw.get("seeds") or {}
-    policy = seeds.get("policy", "common")
+    policy = seeds.get("policy", "independent" if kind == "dataset" else "common")
+    if kind == "dataset" and policy != "independent":
+        raise StudyError(f"{where}: seeds.policy: a dataset needs independent seeds (shared "
+                         "noise would let healthy and faulty runs separate trivially)")
     if policy not in POLICIES:
         raise StudyError(f"{where}: seeds.policy: {policy!r} (valid: {', '.join(POLICIES)})")
-    measures = raw.get("measures", list(MEASURES))
+    measures = raw.get("measures", ["p2p", "kinematics", "bands"])
     bad = [m for m in measures if m not in MEASURES]
     if bad:
         raise StudyError(f"{where}: measures: {bad} (valid: {', '.join(MEASURES)})")
@@ -201,4 +245,5 @@ def load_study(path: str | Path) -> Study:
     return Study(str(raw.get("name", path.stem)), path, base_paths, cases, list(directions),
                  policy, int(seeds.get("seed", 1)), repeats, int(seeds.get("noise", 0)),
                  list(measures),
-                 bool(raw.get("keep_series", False)), raw.get("stop_time"), raw)
+                 bool(raw.get("keep_series", False)), raw.get("stop_time"), raw, labels,
+                 case_dirs)

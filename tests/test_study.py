@@ -120,3 +120,39 @@ def test_bad_study_specs_name_the_field(tmp_path):
         path.write_text(yaml.safe_dump(doc))
         with pytest.raises(StudyError, match=field.replace(".", r"\.")):
             load_study(path)
+
+
+def test_a_labelled_dataset_and_its_classifier(tmp_path):
+    """Two classes, four runs each: labels and severities in the table, a seed of its own per
+    run (independent noise), random directions; the classifier trains on three seed groups
+    and scores the fourth."""
+    doc = {"name": "faults", "bases": {"E1": str(SPECS / "elevator1.yaml")},
+           "variants": {"dataset": {
+               "runs_per_class": 4, "seed": 3, "fixed": [SHORT],
+               "classes": {"healthy": {},
+                           "load_imbalance": {"car.load_offset_x": {"uniform": [0.35, 0.45]}}},
+               "nuisance": {"constants.load": {"uniform": [250.0, 400.0]},
+                            "direction": {"choice": ["down", "up"]}}}},
+           "measures": ["p2p", "kinematics", "bands", "statics"]}
+    path = tmp_path / "faults.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    out = tmp_path / "out"
+    m = run_study(path, out, workers=2, progress=False, log=lambda _: None, figures=False)
+    assert m["ok"] == 8
+    table = pd.read_parquet(out / "results.parquet")
+    assert sorted(table["label"].unique()) == ["healthy", "load_imbalance"]
+    assert table["seed"].nunique() == 8
+    faulty = table[table["label"] == "load_imbalance"]
+    assert faulty["param car.load_offset_x"].astype(float).between(0.35, 0.45).all()
+    assert set(table["direction"]) <= {"down", "up"}
+    # 250-400 kg 0.35-0.45 m off centre tilts the car by m g e / (4 k h²): g x tilt is at
+    # least 0.55 mg at standstill; the rails' own offsets at the start tilt it by < 0.15 mg
+    assert (faulty["stat_acc_x_standstill_mg"].abs() > 0.4).all()
+    assert (table[table["label"] == "healthy"]["stat_acc_x_standstill_mg"].abs() < 0.25).all()
+    from cosim.dataset import classify
+
+    groups = tuple(int(g) for g in sorted(set(table["seed"] % 4))[:1])
+    report = classify(out, held_out_groups=groups)
+    assert report["test_runs"] + report["train_runs"] == 8
+    assert sum(map(sum, report["confusion"])) == report["test_runs"]
+    assert (out / "classifier.md").is_file() and (out / "confusion.png").is_file()

@@ -3,16 +3,24 @@
 pythonfmu runs in a child process (it imports each script by its file name, which must not
 leak into the process that later loads the FMUs). The child's FMUs are then post-processed:
 every unit gets its `BaseUnit`, so other tools can convert, and each FMU must pass
-`fmpy validate`. A source is rebuilt only when its content hash, with its helper packages,
-pythonfmu's version and this builder's format, has changed.
+`fmpy validate`. The Linux binary gets a front (`cosim/c/fmi2_python_shim.c`, compiled with
+gcc) that loads the CPython it was built with into a host that is not Python, so C tools can
+run the FMU; `resources/python_runtime.json` records that Python (version, prefix, library,
+packages). Without gcc the FMU keeps pythonfmu's binary and runs in Python hosts only.
+A source is rebuilt only when its content hash, with its helper packages, the front's
+source, pythonfmu's version and this builder's format, has changed.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
+import platform
+import shutil
 import subprocess
 import sys
+import sysconfig
 import tempfile
 import zipfile
 from dataclasses import dataclass
@@ -24,7 +32,8 @@ from .units import UnitError, base_unit_attributes
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 FMUS_SRC = PROJECT_ROOT / "fmus_src"
 KIT = FMUS_SRC / "elevator_fmu_kit"
-BUILD_FORMAT = "1"
+BUILD_FORMAT = "2"
+SHIM = Path(__file__).resolve().parent / "c" / "fmi2_python_shim.c"
 
 
 class BuildError(RuntimeError):
@@ -54,7 +63,9 @@ def helpers_of(source: Path) -> list[Path]:
 def source_hash(source: Path) -> str:
     import pythonfmu
 
-    h = hashlib.sha256(f"{BUILD_FORMAT}|{pythonfmu.__version__}|".encode())
+    h = hashlib.sha256(f"{BUILD_FORMAT}|{pythonfmu.__version__}|{shutil.which('gcc')}|"
+                       .encode())
+    h.update(SHIM.read_bytes())
     h.update(source.read_bytes())
     for helper in helpers_of(source):
         for f in sorted(helper.rglob("*.py")):
@@ -128,11 +139,20 @@ def _finish(source: Path, raw: Path, build_dir: Path) -> None:
     tmp = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
     try:
         with zipfile.ZipFile(raw) as zin, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
+            shimmed = False
             for item in zin.infolist():
                 data = zin.read(item.filename)
                 if item.filename == "modelDescription.xml":
                     data = _with_base_units(source, data)
+                name = item.filename
+                if name.startswith("binaries/linux64/") and name.endswith(".so"):
+                    front = _shim(Path(name).stem, Path(tmp.parent))
+                    if front is not None:
+                        zout.writestr(name.replace(".so", ".pythonfmu.so"), data)
+                        data, shimmed = front, True
                 zout.writestr(item, data)
+            zout.writestr("resources/python_runtime.json", json.dumps(
+                {**python_runtime(), "c_hosts": shimmed}, indent=1))
         problems = validate_fmu(str(tmp))
         if problems:
             raise BuildError(f"{source}: the built FMU fails fmpy validate:\n  "
@@ -163,3 +183,39 @@ def _with_base_units(source: Path, xml: bytes) -> bytes:
         el.tail = None
     ET.indent(root, space="  ")
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+
+
+def python_runtime() -> dict:
+    """The CPython this build runs on: what a machine that runs the FMUs needs."""
+    import numpy
+    import pythonfmu
+
+    libdir, lib = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
+    return {"python": platform.python_version(), "prefix": sys.base_prefix,
+            "libpython": str(Path(libdir or "") / (lib or "")),
+            "packages": {"numpy": numpy.__version__, "pythonfmu": pythonfmu.__version__}}
+
+
+def _shim(model: str, work: Path) -> bytes | None:
+    """The front binary for a pythonfmu Linux binary, or None without gcc or libpython."""
+    import fmpy
+
+    rt = python_runtime()
+    gcc = shutil.which("gcc")
+    if gcc is None or not Path(rt["libpython"]).is_file():
+        print(f"cosim build: {model}: no gcc or no shared libpython ({rt['libpython']}): the "
+              "FMU runs in Python hosts only", file=sys.stderr)
+        return None
+    out = work / f".{model}.{os.getpid()}.shim.so"
+    defines = {"SHIM_REAL": f"{model}.pythonfmu.so", "SHIM_LIBPYTHON": rt["libpython"],
+               "SHIM_PYTHONHOME": rt["prefix"], "SHIM_PYVERSION": rt["python"]}
+    args = [gcc, "-shared", "-fPIC", "-O2", "-I", str(Path(fmpy.__file__).parent / "c-code"),
+            *(f"-D{k}={json.dumps(v)}" for k, v in defines.items()), str(SHIM), "-o",
+            str(out), "-ldl"]
+    try:
+        proc = subprocess.run(args, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise BuildError(f"compiling the C front of {model} failed:\n{proc.stderr}")
+        return out.read_bytes()
+    finally:
+        out.unlink(missing_ok=True)

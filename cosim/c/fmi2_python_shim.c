@@ -1,0 +1,168 @@
+/* A front for a pythonfmu FMU binary, so that a host that is not Python can load it.
+ *
+ * pythonfmu's binary does not link libpython: it expects to be loaded into a Python
+ * process. This shim is the FMU's binary instead; on the first call it checks whether a
+ * Python runtime is already in the process (Py_IsInitialized in the global scope). If not,
+ * it puts the CPython the FMU was built with into the global scope (dlopen RTLD_GLOBAL, with
+ * PYTHONHOME set to that Python's prefix unless the host set it), then loads the real
+ * binary beside it and forwards every fmi2 call. Compiled by `cosim build` with gcc:
+ *   SHIM_REAL       file name of the real binary, in the shim's own folder
+ *   SHIM_LIBPYTHON  path of libpython (e.g. .../lib/libpython3.11.so.1.0)
+ *   SHIM_PYTHONHOME that Python's prefix
+ *   SHIM_PYVERSION  its version, for messages
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <libgen.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "fmi2Functions.h"
+
+static void *real_binary = NULL;
+static int tried = 0;
+static char problem[8192] = "";
+
+#define PTR(name) static name##TYPE *p_##name = NULL;
+PTR(fmi2GetTypesPlatform) PTR(fmi2GetVersion) PTR(fmi2SetDebugLogging) PTR(fmi2Instantiate)
+PTR(fmi2FreeInstance) PTR(fmi2SetupExperiment) PTR(fmi2EnterInitializationMode)
+PTR(fmi2ExitInitializationMode) PTR(fmi2Terminate) PTR(fmi2Reset) PTR(fmi2GetReal)
+PTR(fmi2GetInteger) PTR(fmi2GetBoolean) PTR(fmi2GetString) PTR(fmi2SetReal)
+PTR(fmi2SetInteger) PTR(fmi2SetBoolean) PTR(fmi2SetString) PTR(fmi2GetFMUstate)
+PTR(fmi2SetFMUstate) PTR(fmi2FreeFMUstate) PTR(fmi2SerializedFMUstateSize)
+PTR(fmi2SerializeFMUstate) PTR(fmi2DeSerializeFMUstate) PTR(fmi2GetDirectionalDerivative)
+PTR(fmi2SetRealInputDerivatives) PTR(fmi2GetRealOutputDerivatives) PTR(fmi2DoStep)
+PTR(fmi2CancelStep) PTR(fmi2GetStatus) PTR(fmi2GetRealStatus) PTR(fmi2GetIntegerStatus)
+PTR(fmi2GetBooleanStatus) PTR(fmi2GetStringStatus)
+
+static int load(void) {
+    if (real_binary) return 1;
+    if (tried) return 0;
+    tried = 1;
+    if (!dlsym(RTLD_DEFAULT, "Py_IsInitialized")) {
+        struct stat st;
+        if (!getenv("PYTHONHOME") && stat(SHIM_PYTHONHOME, &st) == 0)
+            setenv("PYTHONHOME", SHIM_PYTHONHOME, 0);
+        if (!dlopen(SHIM_LIBPYTHON, RTLD_NOW | RTLD_GLOBAL)) {
+            snprintf(problem, sizeof problem,
+                     "this FMU runs Python: it needs CPython %s (%s) with the packages it was "
+                     "built with (numpy, pythonfmu) on this machine, and could not load it: %s",
+                     SHIM_PYVERSION, SHIM_LIBPYTHON, dlerror());
+            return 0;
+        }
+    }
+    Dl_info info;
+    char here[4096], path[4352];
+    if (!dladdr((void *)&load, &info) || !info.dli_fname) {
+        snprintf(problem, sizeof problem, "cannot find the FMU binary's own folder");
+        return 0;
+    }
+    snprintf(here, sizeof here, "%s", info.dli_fname);
+    snprintf(path, sizeof path, "%s/%s", dirname(here), SHIM_REAL);
+    real_binary = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!real_binary) {
+        snprintf(problem, sizeof problem, "cannot load the FMU's Python binary %s: %s", path,
+                 dlerror());
+        return 0;
+    }
+#define GET(name) p_##name = (name##TYPE *)dlsym(real_binary, #name);
+    GET(fmi2GetTypesPlatform) GET(fmi2GetVersion) GET(fmi2SetDebugLogging) GET(fmi2Instantiate)
+    GET(fmi2FreeInstance) GET(fmi2SetupExperiment) GET(fmi2EnterInitializationMode)
+    GET(fmi2ExitInitializationMode) GET(fmi2Terminate) GET(fmi2Reset) GET(fmi2GetReal)
+    GET(fmi2GetInteger) GET(fmi2GetBoolean) GET(fmi2GetString) GET(fmi2SetReal)
+    GET(fmi2SetInteger) GET(fmi2SetBoolean) GET(fmi2SetString) GET(fmi2GetFMUstate)
+    GET(fmi2SetFMUstate) GET(fmi2FreeFMUstate) GET(fmi2SerializedFMUstateSize)
+    GET(fmi2SerializeFMUstate) GET(fmi2DeSerializeFMUstate) GET(fmi2GetDirectionalDerivative)
+    GET(fmi2SetRealInputDerivatives) GET(fmi2GetRealOutputDerivatives) GET(fmi2DoStep)
+    GET(fmi2CancelStep) GET(fmi2GetStatus) GET(fmi2GetRealStatus) GET(fmi2GetIntegerStatus)
+    GET(fmi2GetBooleanStatus) GET(fmi2GetStringStatus)
+    if (!p_fmi2Instantiate || !p_fmi2DoStep) {
+        snprintf(problem, sizeof problem, "%s lacks fmi2Instantiate or fmi2DoStep", path);
+        real_binary = NULL;
+        return 0;
+    }
+    return 1;
+}
+
+const char *fmi2GetTypesPlatform(void) {
+    return load() && p_fmi2GetTypesPlatform ? p_fmi2GetTypesPlatform() : fmi2TypesPlatform;
+}
+
+const char *fmi2GetVersion(void) {
+    return load() && p_fmi2GetVersion ? p_fmi2GetVersion() : fmi2Version;
+}
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
+                              fmi2String resources, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean logging) {
+    if (!load()) {
+        if (functions && functions->logger)
+            functions->logger(functions->componentEnvironment, name, fmi2Fatal, "error", "%s",
+                              problem);
+        else
+            fprintf(stderr, "%s: %s\n", name ? name : "FMU", problem);
+        return NULL;
+    }
+    return p_fmi2Instantiate(name, type, guid, resources, functions, visible, logging);
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    if (load() && p_fmi2FreeInstance) p_fmi2FreeInstance(c);
+}
+
+#define FWD(name, params, args) \
+    fmi2Status name params { return load() && p_##name ? p_##name args : fmi2Error; }
+
+FWD(fmi2SetDebugLogging, (fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cat[]),
+    (c, on, n, cat))
+FWD(fmi2SetupExperiment, (fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol,
+                          fmi2Real start, fmi2Boolean stop_defined, fmi2Real stop),
+    (c, tol_defined, tol, start, stop_defined, stop))
+FWD(fmi2EnterInitializationMode, (fmi2Component c), (c))
+FWD(fmi2ExitInitializationMode, (fmi2Component c), (c))
+FWD(fmi2Terminate, (fmi2Component c), (c))
+FWD(fmi2Reset, (fmi2Component c), (c))
+FWD(fmi2GetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]),
+    (c, vr, n, v))
+FWD(fmi2GetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                     fmi2Integer v[]), (c, vr, n, v))
+FWD(fmi2GetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                     fmi2Boolean v[]), (c, vr, n, v))
+FWD(fmi2GetString, (fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                    fmi2String v[]), (c, vr, n, v))
+FWD(fmi2SetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                  const fmi2Real v[]), (c, vr, n, v))
+FWD(fmi2SetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                     const fmi2Integer v[]), (c, vr, n, v))
+FWD(fmi2SetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                     const fmi2Boolean v[]), (c, vr, n, v))
+FWD(fmi2SetString, (fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                    const fmi2String v[]), (c, vr, n, v))
+FWD(fmi2GetFMUstate, (fmi2Component c, fmi2FMUstate *s), (c, s))
+FWD(fmi2SetFMUstate, (fmi2Component c, fmi2FMUstate s), (c, s))
+FWD(fmi2FreeFMUstate, (fmi2Component c, fmi2FMUstate *s), (c, s))
+FWD(fmi2SerializedFMUstateSize, (fmi2Component c, fmi2FMUstate s, size_t *n), (c, s, n))
+FWD(fmi2SerializeFMUstate, (fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n),
+    (c, s, b, n))
+FWD(fmi2DeSerializeFMUstate, (fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s),
+    (c, b, n, s))
+FWD(fmi2GetDirectionalDerivative, (fmi2Component c, const fmi2ValueReference u[], size_t nu,
+                                   const fmi2ValueReference z[], size_t nz,
+                                   const fmi2Real dv[], fmi2Real dz[]),
+    (c, u, nu, z, nz, dv, dz))
+FWD(fmi2SetRealInputDerivatives, (fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                  const fmi2Integer order[], const fmi2Real v[]),
+    (c, vr, n, order, v))
+FWD(fmi2GetRealOutputDerivatives, (fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                   const fmi2Integer order[], fmi2Real v[]),
+    (c, vr, n, order, v))
+FWD(fmi2DoStep, (fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior),
+    (c, t, h, no_prior))
+FWD(fmi2CancelStep, (fmi2Component c), (c))
+FWD(fmi2GetStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Status *v), (c, k, v))
+FWD(fmi2GetRealStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Real *v), (c, k, v))
+FWD(fmi2GetIntegerStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Integer *v), (c, k, v))
+FWD(fmi2GetBooleanStatus, (fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v), (c, k, v))
+FWD(fmi2GetStringStatus, (fmi2Component c, const fmi2StatusKind k, fmi2String *v), (c, k, v))

@@ -230,8 +230,8 @@ def cmd_dataset(args: argparse.Namespace) -> int:
     print(f"{m['study']}: {m['ok']} of {m['variants']} labelled runs ok, "
           f"{len(m['failed'])} failed")
     r = classify(Path(args.out))
-    print(f"baseline classifier: {r['train_runs']} runs trained, {r['test_runs']} held out, "
-          f"accuracy {r['accuracy']:.2f}")
+    print(f"baseline classifier: {r['runs']} runs, seed groups held out in turn, accuracy "
+          f"{r['accuracy']:.2f}")
     for label, rec in r["recall"].items():
         print(f"  {label:24s} recall {rec:.2f}")
     print(f"wrote {Path(args.out) / 'results.parquet'}, classifier.md, confusion.png")

@@ -153,6 +153,6 @@ def test_a_labelled_dataset_and_its_classifier(tmp_path):
 
     groups = tuple(int(g) for g in sorted(set(table["seed"] % 4))[:1])
     report = classify(out, held_out_groups=groups)
-    assert report["test_runs"] + report["train_runs"] == 8
-    assert sum(map(sum, report["confusion"])) == report["test_runs"]
+    held_out = int((table["seed"] % 4).isin(groups).sum())
+    assert sum(map(sum, report["confusion"])) == held_out
     assert (out / "classifier.md").is_file() and (out / "confusion.png").is_file()

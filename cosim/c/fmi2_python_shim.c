@@ -25,17 +25,20 @@ static void *real_binary = NULL;
 static int tried = 0;
 static char problem[8192] = "";
 
+#define FMI2_FUNCTIONS(X) \
+    X(fmi2GetTypesPlatform) X(fmi2GetVersion) X(fmi2SetDebugLogging) X(fmi2Instantiate) \
+    X(fmi2FreeInstance) X(fmi2SetupExperiment) X(fmi2EnterInitializationMode) \
+    X(fmi2ExitInitializationMode) X(fmi2Terminate) X(fmi2Reset) X(fmi2GetReal) \
+    X(fmi2GetInteger) X(fmi2GetBoolean) X(fmi2GetString) X(fmi2SetReal) X(fmi2SetInteger) \
+    X(fmi2SetBoolean) X(fmi2SetString) X(fmi2GetFMUstate) X(fmi2SetFMUstate) \
+    X(fmi2FreeFMUstate) X(fmi2SerializedFMUstateSize) X(fmi2SerializeFMUstate) \
+    X(fmi2DeSerializeFMUstate) X(fmi2GetDirectionalDerivative) \
+    X(fmi2SetRealInputDerivatives) X(fmi2GetRealOutputDerivatives) X(fmi2DoStep) \
+    X(fmi2CancelStep) X(fmi2GetStatus) X(fmi2GetRealStatus) X(fmi2GetIntegerStatus) \
+    X(fmi2GetBooleanStatus) X(fmi2GetStringStatus)
+
 #define PTR(name) static name##TYPE *p_##name = NULL;
-PTR(fmi2GetTypesPlatform) PTR(fmi2GetVersion) PTR(fmi2SetDebugLogging) PTR(fmi2Instantiate)
-PTR(fmi2FreeInstance) PTR(fmi2SetupExperiment) PTR(fmi2EnterInitializationMode)
-PTR(fmi2ExitInitializationMode) PTR(fmi2Terminate) PTR(fmi2Reset) PTR(fmi2GetReal)
-PTR(fmi2GetInteger) PTR(fmi2GetBoolean) PTR(fmi2GetString) PTR(fmi2SetReal)
-PTR(fmi2SetInteger) PTR(fmi2SetBoolean) PTR(fmi2SetString) PTR(fmi2GetFMUstate)
-PTR(fmi2SetFMUstate) PTR(fmi2FreeFMUstate) PTR(fmi2SerializedFMUstateSize)
-PTR(fmi2SerializeFMUstate) PTR(fmi2DeSerializeFMUstate) PTR(fmi2GetDirectionalDerivative)
-PTR(fmi2SetRealInputDerivatives) PTR(fmi2GetRealOutputDerivatives) PTR(fmi2DoStep)
-PTR(fmi2CancelStep) PTR(fmi2GetStatus) PTR(fmi2GetRealStatus) PTR(fmi2GetIntegerStatus)
-PTR(fmi2GetBooleanStatus) PTR(fmi2GetStringStatus)
+FMI2_FUNCTIONS(PTR)
 
 static int load(void) {
     if (real_binary) return 1;
@@ -68,16 +71,7 @@ static int load(void) {
         return 0;
     }
 #define GET(name) p_##name = (name##TYPE *)dlsym(real_binary, #name);
-    GET(fmi2GetTypesPlatform) GET(fmi2GetVersion) GET(fmi2SetDebugLogging) GET(fmi2Instantiate)
-    GET(fmi2FreeInstance) GET(fmi2SetupExperiment) GET(fmi2EnterInitializationMode)
-    GET(fmi2ExitInitializationMode) GET(fmi2Terminate) GET(fmi2Reset) GET(fmi2GetReal)
-    GET(fmi2GetInteger) GET(fmi2GetBoolean) GET(fmi2GetString) GET(fmi2SetReal)
-    GET(fmi2SetInteger) GET(fmi2SetBoolean) GET(fmi2SetString) GET(fmi2GetFMUstate)
-    GET(fmi2SetFMUstate) GET(fmi2FreeFMUstate) GET(fmi2SerializedFMUstateSize)
-    GET(fmi2SerializeFMUstate) GET(fmi2DeSerializeFMUstate) GET(fmi2GetDirectionalDerivative)
-    GET(fmi2SetRealInputDerivatives) GET(fmi2GetRealOutputDerivatives) GET(fmi2DoStep)
-    GET(fmi2CancelStep) GET(fmi2GetStatus) GET(fmi2GetRealStatus) GET(fmi2GetIntegerStatus)
-    GET(fmi2GetBooleanStatus) GET(fmi2GetStringStatus)
+    FMI2_FUNCTIONS(GET)
     if (!p_fmi2Instantiate || !p_fmi2DoStep) {
         snprintf(problem, sizeof problem, "%s lacks fmi2Instantiate or fmi2DoStep", path);
         real_binary = NULL;

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,16 +27,20 @@ class Results:
 
 def read_results(path: str | Path) -> Results:
     """Read a results CSV and its sidecar; a file cut short by a crash reads up to its last
-    complete row."""
+    complete row. Empty fields (a column not sampled at that row) read as NaN."""
     path = Path(path)
-    with open(path, encoding="utf-8") as f:
-        header = f.readline().strip().split(",")
-        rows = []
-        for line in f:
-            if not line.endswith("\n"):
-                break  # a partial last line from a run killed mid-write
-            rows.append([float(x) if x else np.nan for x in line.rstrip("\n").split(",")])
-    data = np.array(rows, dtype=float).reshape(-1, len(header))
+    text = path.read_text(encoding="utf-8")
+    head, _, body = text.partition("\n")
+    header = head.strip().split(",")
+    body = body[:body.rfind("\n") + 1]  # a partial last line from a run killed mid-write
+    if body.strip():
+        for _ in range(2):  # twice: ",,," holds two empty fields
+            body = body.replace(",,", ",nan,")
+        body = body.replace(",\n", ",nan\n")
+        data = np.loadtxt(io.StringIO(body), delimiter=",", ndmin=2, dtype=float)
+    else:
+        data = np.empty((0, len(header)))
+    data = data.reshape(-1, len(header))
     side = path.with_suffix(".yaml")
     meta = yaml.load(side.read_text(encoding="utf-8"), Loader=_FAST) if side.is_file() else {}
     return Results(data[:, 0], {h: data[:, i] for i, h in enumerate(header) if i}, meta or {})

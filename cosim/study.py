@@ -33,6 +33,7 @@ from .study_spec import Study, Variant, load_study
 BANDS = ((0.5, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 10.0), (10.0, 20.0), (20.0, 40.0),
          (40.0, 80.0), (80.0, 160.0))
 SERIES = ("car.acc_x", "car.acc_y", "car.acc_z", "car.position", "car.velocity")
+RECORD = [(list(SERIES), 0.001), (["drive.torque"], 0.01)]  # what the measures need
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -97,7 +98,7 @@ def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: 
     try:
         with tempfile.TemporaryDirectory(prefix="cosim_variant_") as tmp:
             csv = Path(tmp) / "run.csv"
-            run = simulate(base, csv, overrides=v["sets"], seed=v["seed"], stop_time=v["stop"])
+            run = simulate(_plan(base, v), csv)
             t_sim = time.perf_counter() - t0
             record["measures"] = measures_of(csv, measures)
             if keep_series:
@@ -128,6 +129,17 @@ def _rss_mb() -> float:
         return psutil.Process().memory_info().rss / 2**20
     except ImportError:
         return float("nan")
+
+
+def _plan(base: str, v: dict):
+    """The variant's plan, recording only what the measures and the series need (the
+    spec's own record lists are for a person looking at one run)."""
+    from .run import prepare
+    from .spec import RecordGroup, load_spec
+
+    spec = load_spec(base, v["sets"])
+    spec.experiment.record = [RecordGroup(names, interval) for names, interval in RECORD]
+    return prepare(spec, stop_time=v["stop"], seed=v["seed"])
 
 
 def finished(out: Path, vid: str) -> bool:

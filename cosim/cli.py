@@ -238,6 +238,16 @@ def cmd_dataset(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export_ssp(args: argparse.Namespace) -> int:
+    from .ssp import export_ssp
+
+    plan = _plan(args)
+    out = export_ssp(plan, Path(args.out))
+    print(f"wrote {out} (SystemStructure.ssd, {len(plan.infos)} components with their FMUs "
+          "and .ssv)")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -313,6 +323,13 @@ def parser() -> argparse.ArgumentParser:
     ds.add_argument("--scheduler", default=None, metavar="ADDRESS")
     ds.add_argument("--no-progress", action="store_true")
     ds.set_defaults(fn=cmd_dataset)
+    es = sub.add_parser("export-ssp", help="a spec as an SSP 1.0 package (.ssp) for other "
+                                           "tools (libcosim, OMSimulator)")
+    es.add_argument("spec")
+    es.add_argument("out", help="OUT.ssp")
+    es.add_argument("--set", action="append", default=[], metavar="C.P=V")
+    es.add_argument("--stop-time", type=float, default=None)
+    es.set_defaults(fn=cmd_export_ssp)
     g = sub.add_parser("graph", help="draw the connection graph (.png or .dot)")
     g.add_argument("spec")
     g.add_argument("--out", required=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import zipfile
 from pathlib import Path
 
 from .build import BuildError, build, build_all
@@ -248,6 +249,14 @@ def cmd_export_ssp(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_import_ssp(args: argparse.Namespace) -> int:
+    from .ssp_import import import_ssp
+
+    out = import_ssp(Path(args.ssp), Path(args.out))
+    print(f"wrote {out} and {out.with_name(out.stem + '_fmus')}/ (check it: cosim check {out})")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -330,6 +339,10 @@ def parser() -> argparse.ArgumentParser:
     es.add_argument("--set", action="append", default=[], metavar="C.P=V")
     es.add_argument("--stop-time", type=float, default=None)
     es.set_defaults(fn=cmd_export_ssp)
+    ip = sub.add_parser("import-ssp", help="an SSP 1.0 package read back into a spec")
+    ip.add_argument("ssp")
+    ip.add_argument("out", help="OUT.yaml (the FMUs go into OUT_fmus/)")
+    ip.set_defaults(fn=cmd_import_ssp)
     g = sub.add_parser("graph", help="draw the connection graph (.png or .dot)")
     g.add_argument("spec")
     g.add_argument("--out", required=True)
@@ -349,7 +362,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  {line}", file=sys.stderr)
         return 1
     except (BuildError, FmuError, RecordingError, RuntimeError, OSError, ValueError,
-            ImportError) as exc:
+            ImportError, zipfile.BadZipFile) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
 

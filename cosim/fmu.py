@@ -66,6 +66,19 @@ def _unit(var: ModelVariable, units: dict) -> tuple[Unit | None, str | None]:
         return None, f"{exc} (and the FMU gives no BaseUnit for it)"
 
 
+def platform_folder() -> tuple[str, str]:
+    """FMI 2.0's binaries/ folder and library suffix for this machine."""
+    import platform
+    import sys
+
+    bits = "64" if platform.machine().endswith("64") else "32"
+    if sys.platform.startswith("win"):
+        return f"win{bits}", ".dll"
+    if sys.platform == "darwin":
+        return f"darwin{bits}", ".dylib"
+    return f"linux{bits}", ".so"
+
+
 def resolve(path: Path) -> Path:
     """A `.fmu` as it is; a `.py` pythonfmu source built (or found up to date) first."""
     if path.suffix == ".py":
@@ -86,6 +99,7 @@ def load_fmu_info(path: Path) -> FmuInfo:
     try:
         with zipfile.ZipFile(path) as zf:
             root = ET.fromstring(zf.read("modelDescription.xml"))
+            entries = zf.namelist()
     except KeyError:
         raise FmuError(f"{path}: not an FMU (no modelDescription.xml in the archive)") from None
     except (zipfile.BadZipFile, ET.ParseError) as exc:
@@ -99,6 +113,13 @@ def load_fmu_info(path: Path) -> FmuInfo:
         raise FmuError(f"{path}: cannot read modelDescription.xml: {exc}") from None
     if md.coSimulation is None:
         raise FmuError(f"{path}: model exchange only; a co-simulation FMU is needed")
+    folder, ext = platform_folder()
+    binary = f"binaries/{folder}/{md.coSimulation.modelIdentifier}{ext}"
+    if binary not in entries:
+        have = sorted({e.split("/")[1] for e in entries
+                       if e.startswith("binaries/") and e.count("/") >= 2 and e.split("/")[1]})
+        raise FmuError(f"{path}: no binary for this platform ({binary}); it has "
+                       + (f"binaries for {', '.join(have)}" if have else "no binaries"))
     units = {u.name: u for u in md.unitDefinitions}
     variables: dict[str, Variable] = {}
     for v in md.modelVariables:

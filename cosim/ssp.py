@@ -7,7 +7,8 @@ under resources/, and the parameter values (after constants and expressions, wit
 component's seed as the master would give it) in the .ssv files. The base step and the
 components' steps go in as annotations: libcosim's (type com.opensimulationplatform:
 osp:FixedStepAlgorithm baseStepSize, osp:StepSizeHint per component) and OMSimulator's
-(type org.openmodelica: oms:SimulationInformation, oms:FixedStepMaster stepSize).
+(type org.openmodelica: oms:SimulationInformation, oms:FixedStepMaster stepSize); ours
+(type org.elevator-cosim) keeps the master's algorithm for `cosim import-ssp`.
 Element order and required attributes follow the SSP 1.0 schema.
 """
 
@@ -24,7 +25,8 @@ NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
       "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
-      "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
+      "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd",
+      "cosim": "urn:elevator-cosim:ssp"}
 for _prefix, _uri in NS.items():
     ET.register_namespace(_prefix, _uri)
 TYPES = {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean", "String": "String"}
@@ -108,6 +110,8 @@ def system_structure(plan: Plan, sources: dict[str, str]) -> ET.Element:
     oms = _sub(notes, "ssc:Annotation", type="org.openmodelica")
     _sub(_sub(oms, "oms:SimulationInformation"), "oms:FixedStepMaster",
          description="oms-ma", stepSize=repr(exp.step))
+    ours = _sub(notes, "ssc:Annotation", type="org.elevator-cosim")
+    _sub(ours, "cosim:Master", algorithm=exp.algorithm)
     return root
 
 

@@ -97,3 +97,147 @@ def test_the_elevator_runs_in_libcosim_as_in_our_jacobi_master(exported):
     assert np.abs(theirs[:, 0] - pos).max() < 1e-3
     assert np.abs(theirs[:, 1] - acc).max() < 0.5 * 9.80665e-3
     assert abs(pos[-1] - pos[0]) > 0.3  # the car moved
+
+
+# -- import ---------------------------------------------------------------------------------
+def _rec_spec(tmp, base: Path, name: str) -> Path:
+    path = tmp / f"{name}_rec.yaml"
+    path.write_text(yaml.safe_dump({"extends": str(base), "name": name, "experiment": {
+        "record": [{"variables": ["car.acc_*", "car.position"], "interval": 0.001}]}}))
+    return path
+
+
+def test_round_trip_spec_ssp_spec_gives_the_same_run(exported):
+    from cosim.ssp_import import import_ssp
+
+    tmp, spec, _, ssp = exported
+    back = import_ssp(ssp, tmp / "back.yaml")
+    assert (tmp / "back_fmus").is_dir()
+    a = read_results(simulate(_rec_spec(tmp, spec, "orig"), tmp / "orig_run.csv").csv)
+    b = read_results(simulate(_rec_spec(tmp, back, "back"), tmp / "back_run.csv").csv)
+    for col in ("car.acc_z", "car.acc_y", "car.position"):
+        np.testing.assert_array_equal(a[col], b[col])
+
+
+HAND_SSD = """<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="hand"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+    xmlns:oms="https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd">
+  <ssd:System name="two_mass_by_hand">
+    <ssd:Elements>
+      <ssd:Component name="a" source="resources/osc_mass_a.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="x" kind="output"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="v" kind="output"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="F_c" kind="input"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding>
+            <ssd:ParameterValues>
+              <ssv:ParameterSet version="1.0" name="a">
+                <ssv:Parameters>
+                  <ssv:Parameter name="x0"><ssv:Real value="0.1"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="b" source="resources/osc_mass_b.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="x1" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="v1" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="F_c" kind="output"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+      </ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="a" startConnector="x" endElement="b" endConnector="x1"/>
+      <ssd:Connection startElement="a" startConnector="v" endElement="b" endConnector="v1"/>
+      <ssd:Connection startElement="b" startConnector="F_c" endElement="a"
+                      endConnector="CONNECTOR_C"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="1">
+    <ssd:Annotations>
+      <ssc:Annotation type="org.openmodelica">
+        <oms:SimulationInformation><oms:FixedStepMaster stepSize="0.002"/>
+        </oms:SimulationInformation>
+      </ssc:Annotation>
+    </ssd:Annotations>
+  </ssd:DefaultExperiment>
+</ssd:SystemStructureDescription>
+"""
+
+
+def _hand_ssp(tmp, fixture_fmus, connector="F_c", extra=None) -> Path:
+    path = tmp / f"hand_{connector}.ssp"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("SystemStructure.ssd", HAND_SSD.replace("CONNECTOR_C", connector))
+        for name in ("osc_mass_a", "osc_mass_b"):
+            z.write(fixture_fmus[name], f"resources/{name}.fmu")
+        for name, data in (extra or {}).items():
+            z.writestr(name, data)
+    return path
+
+
+def test_a_hand_written_ssd_imports_and_runs(tmp_path, fixture_fmus):
+    from cosim.ssp_import import import_ssp
+
+    spec = import_ssp(_hand_ssp(tmp_path, fixture_fmus), tmp_path / "hand.yaml")
+    doc = yaml.safe_load(spec.read_text())
+    assert doc["experiment"]["step"] == 0.002 and doc["experiment"]["stop"] == 1.0
+    assert doc["components"]["a"]["parameters"] == {"x0": 0.1}
+    res = read_results(simulate(spec, tmp_path / "hand_run.csv").csv)
+    assert res["a.x"][0] == pytest.approx(0.1) and np.isfinite(res["a.x"]).all()
+
+
+def test_bad_packages_get_one_clear_message_and_leave_nothing(tmp_path, fixture_fmus):
+    from cosim.ssp_import import SspError, import_ssp
+
+    def refused(ssp, match):
+        out = tmp_path / "never.yaml"
+        with pytest.raises(SspError, match=match):
+            import_ssp(ssp, out)
+        assert not out.exists() and not (tmp_path / "never_fmus").exists()
+        assert not list(tmp_path.glob(".ssp_import_*"))
+
+    not_zip = tmp_path / "text.ssp"
+    not_zip.write_text("not a zip")
+    refused(not_zip, "not an SSP package")
+    refused(_hand_ssp(tmp_path, fixture_fmus, extra={"../evil.txt": "x"}), "outside")
+    refused(_hand_ssp(tmp_path, fixture_fmus, extra={"/etc/evil": "x"}), "outside")
+    assert not (tmp_path.parent / "evil.txt").exists()
+    refused(_hand_ssp(tmp_path, fixture_fmus, connector="nope"), "no connector 'nope'")
+    fmu = Path(fixture_fmus["osc_mass_b"])
+    with zipfile.ZipFile(fmu) as z:
+        entries = {n: z.read(n) for n in z.namelist()}
+    md = entries["modelDescription.xml"].decode()
+    variants = {
+        "truncated": fmu.read_bytes()[:2000],
+        "fmi1": md.replace('fmiVersion="2.0"', 'fmiVersion="1.0"'),
+        "fmi3": md.replace('fmiVersion="2.0"', 'fmiVersion="3.0"'),
+        "model_exchange": md.replace("<CoSimulation", "<ModelExchange").replace(
+            "</CoSimulation>", "</ModelExchange>"),
+        "no_binary": None}
+    messages = {"truncated": "not an FMU", "fmi1": "FMI 1.0", "fmi3": "FMI 3.0",
+                "model_exchange": "model exchange only", "no_binary": "no binary for this"}
+    for name, content in variants.items():
+        bad = tmp_path / f"{name}.fmu"
+        if name == "truncated":
+            bad.write_bytes(content)
+        else:
+            with zipfile.ZipFile(bad, "w") as z:
+                for entry, data in entries.items():
+                    if name == "no_binary" and entry.startswith("binaries/linux64"):
+                        continue
+                    z.writestr(entry, content if entry == "modelDescription.xml" and content
+                               else data)
+        ssp = tmp_path / f"{name}.ssp"
+        with zipfile.ZipFile(ssp, "w") as z:
+            z.writestr("SystemStructure.ssd", HAND_SSD.replace("CONNECTOR_C", "F_c"))
+            z.write(fixture_fmus["osc_mass_a"], "resources/osc_mass_a.fmu")
+            z.write(bad, "resources/osc_mass_b.fmu")
+        refused(ssp, messages[name])

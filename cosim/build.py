@@ -146,7 +146,8 @@ def _finish(source: Path, raw: Path, build_dir: Path) -> None:
                     data = _with_base_units(source, data)
                 name = item.filename
                 if name.startswith("binaries/linux64/") and name.endswith(".so"):
-                    front = _shim(Path(name).stem, Path(tmp.parent))
+                    guid = ET.fromstring(zin.read("modelDescription.xml")).get("guid", "")
+                    front = _shim(Path(name).stem, guid, Path(tmp.parent))
                     if front is not None:
                         zout.writestr(name.replace(".so", ".pythonfmu.so"), data)
                         data, shimmed = front, True
@@ -196,7 +197,7 @@ def python_runtime() -> dict:
             "packages": {"numpy": numpy.__version__, "pythonfmu": pythonfmu.__version__}}
 
 
-def _shim(model: str, work: Path) -> bytes | None:
+def _shim(model: str, guid: str, work: Path) -> bytes | None:
     """The front binary for a pythonfmu Linux binary, or None without gcc or libpython."""
     import fmpy
 
@@ -208,7 +209,8 @@ def _shim(model: str, work: Path) -> bytes | None:
         return None
     out = work / f".{model}.{os.getpid()}.shim.so"
     defines = {"SHIM_REAL": f"{model}.pythonfmu.so", "SHIM_LIBPYTHON": rt["libpython"],
-               "SHIM_PYTHONHOME": rt["prefix"], "SHIM_PYVERSION": rt["python"]}
+               "SHIM_PYTHONHOME": rt["prefix"], "SHIM_PYVERSION": rt["python"],
+               "SHIM_GUID": guid}
     args = [gcc, "-shared", "-fPIC", "-O2", "-I", str(Path(fmpy.__file__).parent / "c-code"),
             *(f"-D{k}={json.dumps(v)}" for k, v in defines.items()), str(SHIM), "-o",
             str(out), "-ldl"]

@@ -75,3 +75,15 @@ def test_a_missing_python_is_named(host, fmus, tmp_path):
                           env={"PATH": "/usr/bin:/bin"}, timeout=60)
     assert proc.returncode == 5
     assert f"CPython {runtime['python']}" in proc.stderr and "/nowhere/" in proc.stderr
+
+
+def test_a_guid_mismatch_is_refused(host, fmus, tmp_path):
+    """Another FMU's modelDescription with this binary (here: a wrong GUID passed by the
+    host): the front refuses to instantiate and says why, as native FMUs do."""
+    folder = tmp_path / "safety"
+    fmpy.extract(str(fmus["elevator_safety"]), str(folder))
+    proc = subprocess.run([str(host), str(folder), "elevator_safety",
+                           "{00000000-0000-0000-0000-000000000000}", "0", "1", "0.001"],
+                          capture_output=True, text=True, env={"PATH": "/usr/bin:/bin"},
+                          timeout=60)
+    assert proc.returncode == 5 and "GUID mismatch" in proc.stderr

@@ -10,6 +10,8 @@
  *   SHIM_LIBPYTHON  path of libpython (e.g. .../lib/libpython3.11.so.1.0)
  *   SHIM_PYTHONHOME that Python's prefix
  *   SHIM_PYVERSION  its version, for messages
+ *   SHIM_GUID       the FMU's GUID: instantiation with another one is refused, as native
+ *                   FMUs do (pythonfmu's binary does not check it)
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -91,6 +93,17 @@ const char *fmi2GetVersion(void) {
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                               fmi2String resources, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean logging) {
+    if (!guid || strcmp(guid, SHIM_GUID) != 0) {
+        snprintf(problem, sizeof problem, "GUID mismatch: instantiated with %s, but this binary "
+                 "belongs to the FMU with GUID %s (a modelDescription.xml from another FMU?)",
+                 guid ? guid : "(null)", SHIM_GUID);
+        if (functions && functions->logger)
+            functions->logger(functions->componentEnvironment, name, fmi2Fatal, "error", "%s",
+                              problem);
+        else
+            fprintf(stderr, "%s: %s\n", name ? name : "FMU", problem);
+        return NULL;
+    }
     if (!load()) {
         if (functions && functions->logger)
             functions->logger(functions->componentEnvironment, name, fmi2Fatal, "error", "%s",

@@ -20,7 +20,12 @@ INPUTS = {  # a plausible input for each FMU, as it would come from a CSV
                           "car_position": 18.0},
     "elevator_car": {"rope_force": 8400.0, "hang_force": 40.0},
     "elevator_safety": {"car_position": 9.0, "cwt_position": 9.0, "brake_lift": 1.0},
+    "elevator_load": {},  # no inputs: a schedule in time
 }
+
+
+def test_every_fmu_source_is_covered(built):
+    assert set(built) == set(INPUTS)
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +45,7 @@ def test_validates_and_simulates_alone_in_fmpy(built, name, tmp_path):
     t = np.array([0.0, 0.1, 0.2])
     csv.write_text("time," + ",".join(values) + "\n" + "".join(
         f"{ti}," + ",".join(str(v) for v in values.values()) + "\n" for ti in t))
-    signals = np.genfromtxt(csv, delimiter=",", names=True)
+    signals = np.genfromtxt(csv, delimiter=",", names=True) if values else None
     res = simulate_fmu(str(fmu), stop_time=0.2, step_size=1e-3, output_interval=1e-3,
                        input=signals, fmi_type="CoSimulation")
     assert len(res) >= 200

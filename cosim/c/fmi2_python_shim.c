@@ -90,6 +90,15 @@ const char *fmi2GetVersion(void) {
     return load() && p_fmi2GetVersion ? p_fmi2GetVersion() : fmi2Version;
 }
 
+static fmi2Component refuse(fmi2String name, const fmi2CallbackFunctions *functions) {
+    if (functions && functions->logger)
+        functions->logger(functions->componentEnvironment, name, fmi2Fatal, "error", "%s",
+                          problem);
+    else
+        fprintf(stderr, "%s: %s\n", name ? name : "FMU", problem);
+    return NULL;
+}
+
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                               fmi2String resources, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean logging) {
@@ -97,21 +106,9 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
         snprintf(problem, sizeof problem, "GUID mismatch: instantiated with %s, but this binary "
                  "belongs to the FMU with GUID %s (a modelDescription.xml from another FMU?)",
                  guid ? guid : "(null)", SHIM_GUID);
-        if (functions && functions->logger)
-            functions->logger(functions->componentEnvironment, name, fmi2Fatal, "error", "%s",
-                              problem);
-        else
-            fprintf(stderr, "%s: %s\n", name ? name : "FMU", problem);
-        return NULL;
+        return refuse(name, functions);
     }
-    if (!load()) {
-        if (functions && functions->logger)
-            functions->logger(functions->componentEnvironment, name, fmi2Fatal, "error", "%s",
-                              problem);
-        else
-            fprintf(stderr, "%s: %s\n", name ? name : "FMU", problem);
-        return NULL;
-    }
+    if (!load()) return refuse(name, functions);
     return p_fmi2Instantiate(name, type, guid, resources, functions, visible, logging);
 }
 

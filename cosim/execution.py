@@ -40,13 +40,27 @@ class SimulationError(RuntimeError):
 
 # The FMI callback structs live as long as the process: a native FMU may still call its
 # logger after fmi2FreeInstance (at process exit, say), and a collected ctypes thunk would
-# then be freed memory.
-_KEEP_ALIVE: list = []
+# then be freed memory. One struct per component name, reused by later runs in the process
+# (a study runs thousands): the logger writes into the log of the instance now using it.
+_CALLBACKS: dict[str, tuple[fmi2CallbackFunctions, list]] = {}
 
 
-def _log_into(sink: deque, env, instance, status, category, message) -> None:
+def _log_into(sink: list, env, instance, status, category, message) -> None:
     text = message.decode("utf-8", "replace") if message else ""
-    sink.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {text}")
+    sink[0].append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {text}")
+
+
+def _callbacks_for(name: str, log: deque) -> fmi2CallbackFunctions:
+    if name not in _CALLBACKS:
+        sink: list = [log]
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(partial(_log_into, sink))
+        callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        callbacks.freeMemory = defaultCallbacks.freeMemory
+        _CALLBACKS[name] = (callbacks, sink)
+    callbacks, sink = _CALLBACKS[name]
+    sink[0] = log
+    return callbacks
 
 
 def _uint_array(values: list[int]):
@@ -70,11 +84,7 @@ class Simulator:
         stack.callback(self._free)
         self._instantiated = False
         self.worst = 0  # worst status returned: after error only free, after fatal nothing
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(partial(_log_into, self.log))
-        self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
-        self._callbacks.freeMemory = defaultCallbacks.freeMemory
-        _KEEP_ALIVE.append(self._callbacks)
+        self._callbacks = _callbacks_for(name, self.log)
         try:
             self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
         except Exception as exc:

@@ -40,8 +40,23 @@ def clear() -> None:
 atexit.register(clear)
 
 
+def _same_source(module, resources: Path) -> bool:
+    """Whether a loaded module's file is byte for byte this FMU's copy of it (our FMUs all
+    carry the same helper kit: re-importing it for each would only churn memory)."""
+    origin = getattr(module, "__file__", None)
+    rel = module.__name__.replace(".", "/")
+    mine = resources / f"{rel}.py"
+    if not mine.is_file():
+        mine = resources / rel / "__init__.py"
+    try:
+        return bool(origin) and mine.is_file() and Path(origin).read_bytes() == mine.read_bytes()
+    except OSError:
+        return False
+
+
 def prepare_python_host(folder: Path) -> None:
-    """Drop modules that would shadow this pythonfmu FMU's own script and packages."""
+    """Drop modules that would shadow this pythonfmu FMU's own script and packages (unless
+    they are the same code)."""
     resources = (folder / "resources").resolve()
     marker = resources / "slavemodule.txt"
     if not marker.is_file():
@@ -52,5 +67,6 @@ def prepare_python_host(folder: Path) -> None:
     for key in list(sys.modules):
         if key.split(".")[0] in names:
             origin = getattr(sys.modules[key], "__file__", None) or ""
-            if not Path(origin).resolve().is_relative_to(resources):
+            if not Path(origin).resolve().is_relative_to(resources) and not _same_source(
+                    sys.modules[key], resources):
                 del sys.modules[key]

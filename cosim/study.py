@@ -86,8 +86,9 @@ def measures_of(csv: Path, wanted: list[str]) -> dict[str, float]:
 
 
 def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: bool
-                ) -> dict:
-    """Run one variant (in a worker): simulate, measure, write DIR/variants/ID.json."""
+                ) -> str:
+    """Run one variant (in a worker): simulate, measure, write DIR/variants/ID.json; returns
+    its status (the record is on disk)."""
     from .results import read_results
     from .run import simulate
 
@@ -118,7 +119,7 @@ def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: 
     record["variant_s"] = time.perf_counter() - t0
     record["worker_rss_mb"], record["finished_at"] = _rss_mb(), time.time()
     _write_atomic(out_dir / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
-    return record
+    return record["status"]
 
 
 def _rss_mb() -> float:
@@ -241,12 +242,13 @@ def _dispatch(study: Study, todo: list[Variant], out: Path, workers, scheduler, 
         bar = Progress(len(todo) + skipped, skipped) if progress else None
         for fut in as_completed(futures):
             try:
-                ok = fut.result()["status"] == "ok"
+                ok = fut.result() == "ok"
             except Exception as exc:  # the worker died: record it, go on
                 vid = fut.key.removeprefix("variant-")
                 _write_atomic(out / "variants" / f"{vid}.json", json.dumps(
                     {"id": vid, "status": "failed", "error": f"worker lost: {exc}"}))
                 ok = False
+            fut.release()  # the record is on disk: the worker need not hold it
             if bar:
                 bar.update(ok)
         if bar:

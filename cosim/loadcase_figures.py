@@ -4,18 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from .figures import _plt
 from .loadcases import buffer_run
+from .loadcases import sampled_column as _col
 from .results import Results
 from .ride import G_MG
-
-
-def _col(res: Results, name: str):
-    v = res[name]
-    keep = ~np.isnan(v)
-    return res.time[keep], v[keep]
 
 
 def loadcase_figures(results: dict[str, Results], out: Path) -> list[Path]:

@@ -23,7 +23,7 @@ BOUNCE_WINDOW = 3.0   # s of acc_z after loading and unloading
 STOPPED = 0.1         # rad/s
 
 
-def _column(res: Results, name: str) -> tuple[np.ndarray, np.ndarray]:
+def sampled_column(res: Results, name: str) -> tuple[np.ndarray, np.ndarray]:
     if name not in res.columns:
         raise ValueError(f"results lack the column {name!r}: record it in the load-case spec")
     v = res[name]
@@ -33,13 +33,13 @@ def _column(res: Results, name: str) -> tuple[np.ndarray, np.ndarray]:
 
 def sag_bounce(res: Results, t_load: float, t_unload: float) -> dict:
     """Sag (mm) and bounce peak-to-peak (mg) of a sag-and-bounce run."""
-    t, x = _column(res, "car.position")
+    t, x = sampled_column(res, "car.position")
     before = (t > t_load - 1.0) & (t <= t_load)
     loaded = (t > t_load + SAG_SETTLE) & (t <= t_unload)
     if not before.any() or not loaded.any():
         raise ValueError(f"the run must cover {t_load - 1.0} s to {t_unload} s (it ends at "
                          f"{t[-1]:.2f} s)")
-    ta, a = _column(res, "car.acc_z")
+    ta, a = sampled_column(res, "car.acc_z")
     fs = 1.0 / float(np.median(np.diff(ta)))
     a = lowpass(a, fs, min(80.0, 0.45 * fs))
     out = {"sag_mm": 1e3 * float(np.mean(x[before]) - np.mean(x[loaded]))}
@@ -55,20 +55,20 @@ def buffer_run(res: Results, buffer: str = "car") -> dict:
     run (buffer: "car" or "cwt")."""
     if buffer not in ("car", "cwt"):
         raise ValueError(f"buffer = {buffer!r}: valid are 'car' and 'cwt'")
-    t, f = _column(res, f"safety.{buffer}_buffer_force")
+    t, f = sampled_column(res, f"safety.{buffer}_buffer_force")
     hit = np.flatnonzero(f > 0)
     if not len(hit):
         raise ValueError(f"the {buffer} never met its buffer (the run ends at {t[-1]:.2f} s)")
-    _, start = _column(res, "controller.t_motion_start")
+    _, start = sampled_column(res, "controller.t_motion_start")
     t_start = float(start[-1])
-    tv, v = _column(res, "car.velocity")
-    _, vw = _column(res, "hoisting.cwt_velocity")
+    tv, v = sampled_column(res, "car.velocity")
+    _, vw = sampled_column(res, "hoisting.cwt_velocity")
     t_imp = float(t[hit[0]])
     if f"safety.{buffer}_buffer_deflection" in res.columns:
-        td, d = _column(res, f"safety.{buffer}_buffer_deflection")
+        td, d = sampled_column(res, f"safety.{buffer}_buffer_deflection")
         closing = abs(float(np.interp(t_imp, tv, v if buffer == "car" else vw)))
         t_imp -= float(np.interp(t_imp, td, d)) / max(closing, 1e-6)
-    tw, w = _column(res, "hoisting.sheave_speed")
+    tw, w = sampled_column(res, "hoisting.sheave_speed")
     after = tv > t_imp
     moving = np.flatnonzero(np.abs(w) >= STOPPED)
     stop = float(tw[moving[-1] + 1]) if len(moving) and moving[-1] + 1 < len(tw) else None
@@ -106,7 +106,7 @@ def energy_balance(res: Results, t0: float, t1: float) -> dict:
     Also each FMU's own balance and the mismatch across the rope cut (the car's view of the
     ropes' work against the hoisting's)."""
     def delta(name: str) -> float:
-        t, v = _column(res, name)
+        t, v = sampled_column(res, name)
         return float(np.interp(t1, t, v) - np.interp(t0, t, v))
 
     d = {f"hoisting.{k}": delta(f"hoisting.{k}") for k in
@@ -134,13 +134,13 @@ def kinetic_energy(res: Results, t: float, masses: dict[str, float]) -> float:
     inertias for angular speeds)."""
     total = 0.0
     for col, m in masses.items():
-        tc, v = _column(res, col)
+        tc, v = sampled_column(res, col)
         total += 0.5 * m * float(np.interp(t, tc, v)) ** 2
     return total
 
 
 def impact_pulse(res: Results, buffer: str, duration: float, dt: float = 1e-3) -> np.ndarray:
     """The buffer force over `duration` s from the impact, on a grid of dt."""
-    t, f = _column(res, f"safety.{buffer}_buffer_force")
+    t, f = sampled_column(res, f"safety.{buffer}_buffer_force")
     t0 = buffer_run(res, buffer)["impact_s"]
     return np.interp(t0 + np.arange(0.0, duration, dt), t, f)

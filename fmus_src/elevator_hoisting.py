@@ -150,10 +150,11 @@ class elevator_hoisting(CosimSlave):
         self._audit = [0.0] * 8  # motor, weights, buffer, pulleys, brake, ropes, slip, mount
         self._outputs(t_c, t_w, ts_c, ts_w, hang_c)
 
-    def _tensions(self, y_b, v_b, yw_top, vw):
+    def _extensions(self, y_b, v_b, yw_top, vw):
+        """Rope extensions and their rates on both sides, the stiffnesses and the lengths,
+        from the state (the hot loop in do_step inlines the same for speed)."""
         R, r = self.roping, self.sheave_radius
         lc, lw = self._lengths(y_b, yw_top - self.cwt_top_offset)
-        kc, kw = self._k(lc), self._k(lw)
         # slip is quasi-static: it moves the rope but adds no damping (that would feed back)
         q, dq = r * self._theta + self._s, r * self._w
         lift, dlift = self._runout(self._theta, self._w)
@@ -162,6 +163,10 @@ class elevator_hoisting(CosimSlave):
         ew = -q + z - R * yw_top + self._cw
         dec = dq + vz - R * v_b
         dew = -dq + vz - R * vw
+        return ec, ew, dec, dew, self._k(lc), self._k(lw), lc, lw
+
+    def _tensions(self, y_b, v_b, yw_top, vw):
+        ec, ew, dec, dew, kc, kw, lc, lw = self._extensions(y_b, v_b, yw_top, vw)
         t_c = max(0.0, kc * ec + self.rope_beta * kc * dec)
         t_w = max(0.0, kw * ew + self.rope_beta * kw * dew)
         return t_c, t_w, kc, kw, lc, lw
@@ -169,16 +174,12 @@ class elevator_hoisting(CosimSlave):
     def _stored_energy(self, y_b: float) -> float:
         """Kinetic, mount spring, gravity (motor, counterweight) and the ropes' spring energy
         of their extension (the audit's stored energy)."""
-        g, R, r = self.gravity, self.roping, self.sheave_radius
-        lc, lw = self._lengths(y_b, self._yw_top - self.cwt_top_offset)
-        lift = self._runout(self._theta, 0.0)[0]
-        q = r * self._theta + self._s
-        ec = q + self._z + lift - R * y_b + self._cc
-        ew = -q + self._z + lift - R * self._yw_top + self._cw
+        g = self.gravity
+        ec, ew, _, _, kc, kw, _, _ = self._extensions(y_b, 0.0, self._yw_top, 0.0)
         return (0.5 * self.sheave_inertia * self._w ** 2 + 0.5 * self.motor_mass * self._vz ** 2
                 + 0.5 * self.cwt_mass * self._vw ** 2 + 0.5 * self.mount_stiffness * self._z ** 2
                 + self.motor_mass * g * self._z + self.cwt_mass * g * self._yw_top
-                + 0.5 * self._k(lc) * max(ec, 0.0) ** 2 + 0.5 * self._k(lw) * max(ew, 0.0) ** 2)
+                + 0.5 * kc * max(ec, 0.0) ** 2 + 0.5 * kw * max(ew, 0.0) ** 2)
 
     def _runout(self, theta: float, w: float) -> tuple[float, float]:
         """Lift of the groove circle's centre by the eccentricity, and its rate."""

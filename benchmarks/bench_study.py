@@ -5,7 +5,8 @@ Each variant is an Elevator 1 ride of 6 m (15 s simulated). Prints, from one run
 - throughput with 1 worker (N1 variants) and 2 workers (N2 variants) and their ratio;
 - overhead: the variants' time beyond simulate() (measures, records) and the time the study
   took beyond the variants' (scheduling, start-up), as shares;
-- resident memory of each worker after its first and its last variants.
+- resident memory of each worker as its first, middle and last variants start (variants
+  run in a forked child of the worker: `cosim.study.run_variant`).
 
     python benchmarks/bench_study.py [--n1 12] [--n2 50]
 """
@@ -63,8 +64,8 @@ def main() -> None:
                   f"scheduling): {100 * outer:.1f} %")
             for pid, rows in table.sort_values("finished_at").groupby("worker_pid"):
                 rss = rows["worker_rss_mb"].to_numpy()
-                print(f"  worker {pid}: {len(rss)} variants, RSS {rss[0]:.0f} MiB after the "
-                      f"first, {rss[len(rss) // 2]:.0f} in the middle, {rss[-1]:.0f} after "
+                print(f"  worker {pid}: {len(rss)} variants, RSS {rss[0]:.1f} MiB at the "
+                      f"first, {rss[len(rss) // 2]:.1f} in the middle, {rss[-1]:.1f} at "
                       "the last")
         print(f"2 workers / 1 worker throughput: {rates[2] / rates[1]:.2f}x")
 

@@ -88,13 +88,64 @@ def measures_of(csv: Path, wanted: list[str]) -> dict[str, float]:
 def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: bool
                 ) -> str:
     """Run one variant (in a worker): simulate, measure, write DIR/variants/ID.json; returns
-    its status (the record is on disk)."""
+    its status (the record is on disk).
+
+    Where the OS can fork, the variant runs in a child of the worker that exits when it is
+    done: whatever a run leaves behind (pythonfmu 0.7 executes each FMU's script again for
+    every instance and its C++ host keeps the class) dies with the child, so the worker's
+    memory stays flat, and a crash in an FMU fails only that variant."""
+    rss = _rss_mb()
+    if not hasattr(os, "fork"):
+        return _run_here(v, base, out, measures, keep_series, os.getpid(), rss)
+    _extract_once(base)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    worker, pid = os.getpid(), os.fork()
+    if pid == 0:  # the child: run, record, leave without the parent's exit handlers
+        code = 1
+        try:
+            code = 0 if _run_here(v, base, out, measures, keep_series, worker,
+                                  rss) == "ok" else 3
+        finally:
+            os._exit(code)
+    _, status = os.waitpid(pid, 0)
+    code = os.waitstatus_to_exitcode(status)
+    if code in (0, 3):
+        return "ok" if code == 0 else "failed"
+    died = f"signal {-code}" if code < 0 else f"exit code {code}"
+    record = {k: v[k] for k in ("id", "base", "case", "direction", "seed", "label")}
+    record.update(sets=v["sets"], params=v["params"], worker_pid=os.getpid(),
+                  status="failed", error=f"the variant's process died ({died})",
+                  worker_rss_mb=rss, finished_at=time.time())
+    _write_atomic(Path(out) / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
+    return "failed"
+
+
+_EXTRACTED: set[str] = set()
+
+
+def _extract_once(base: str) -> None:
+    """Extract a base's FMUs in the worker itself, so that its forked children find them."""
+    if base in _EXTRACTED:
+        return
+    from .run import prepare
+    from .unzip import extracted
+
+    for info in prepare(base).infos.values():
+        extracted(info.path, info.sha256)
+    _EXTRACTED.add(base)
+
+
+def _run_here(v: dict, base: str, out: str, measures: list[str], keep_series: bool,
+              worker: int, rss: float) -> str:
+    """The variant itself; `worker` and `rss` are the worker's pid and memory (MiB) as the
+    variant started."""
     from .results import read_results
     from .run import simulate
 
     out_dir = Path(out)
     record = {k: v[k] for k in ("id", "base", "case", "direction", "seed", "label")}
-    record.update({"sets": v["sets"], "params": v["params"], "worker_pid": os.getpid()})
+    record.update({"sets": v["sets"], "params": v["params"], "worker_pid": worker})
     t0 = time.perf_counter()
     try:
         with tempfile.TemporaryDirectory(prefix="cosim_variant_") as tmp:
@@ -117,7 +168,7 @@ def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: 
     except Exception as exc:  # the variant is recorded as failed; the study goes on
         record.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     record["variant_s"] = time.perf_counter() - t0
-    record["worker_rss_mb"], record["finished_at"] = _rss_mb(), time.time()
+    record["worker_rss_mb"], record["finished_at"] = rss, time.time()
     _write_atomic(out_dir / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
     return record["status"]
 

@@ -70,7 +70,7 @@ class Master:
             comp = plan.spec.components[name]
             sim.call(exp.start, "fmi2SetupExperiment", sim.slave.setupExperiment, None,
                      exp.start, exp.stop)
-            params = {comp.fmu_name(k): v for k, v in comp.parameters.items()}
+            params = dict(plan.parameters.get(name, {}))
             if name in plan.seeds:
                 params[comp.fmu_name("seed")] = plan.seeds[name]
             if params:

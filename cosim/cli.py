@@ -53,8 +53,10 @@ def _describe_plan(plan: Plan) -> list[str]:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    from .matching import match_report
+
     plan = _plan(args)
-    for line in _describe_plan(plan):
+    for line in _describe_plan(plan) + match_report(plan):
         print(line)
     for comp, name, start in plan.unconnected:
         print(f"  unconnected input {comp}.{name} keeps its start value {start!r}")

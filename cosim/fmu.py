@@ -33,6 +33,7 @@ class Variable:
     start: object
     unit: Unit | None
     unit_problem: str | None = None
+    scale: tuple[float, float] = (1.0, 0.0)  # the spec's value = a * the FMU's number + b
 
 
 @dataclass
@@ -80,12 +81,17 @@ def platform_folder() -> tuple[str, str]:
 
 
 def resolve(path: Path) -> Path:
-    """A `.fmu` as it is; a `.py` pythonfmu source built (or found up to date) first."""
-    if path.suffix == ".py":
-        try:
+    """A `.fmu` as it is; a `.py` pythonfmu source, or a folder of C sources with its
+    modelDescription.xml (`cosim.c_fmu`), built (or found up to date) first."""
+    try:
+        if path.suffix == ".py":
             return ensure_built(path)
-        except BuildError as exc:
-            raise FmuError(str(exc)) from None
+        if path.is_dir():
+            from .c_fmu import build_c_fmu
+
+            return build_c_fmu(path)
+    except BuildError as exc:
+        raise FmuError(str(exc)) from None
     return path
 
 

@@ -8,6 +8,7 @@ several components is an algebraic loop to iterate) and the recorded columns.
 
 from __future__ import annotations
 
+import dataclasses
 import fnmatch
 from dataclasses import dataclass, field
 
@@ -16,7 +17,7 @@ import numpy as np
 
 from .fmu import FmuError, FmuInfo, Variable, load_fmu_info, resolve
 from .spec import ComponentSpec, ConnectionSpec, SystemSpec
-from .units import UnitError, conversion
+from .units import UnitError, conversion, parse_unit
 
 _TICK_TOL = 1e-9
 
@@ -56,6 +57,7 @@ class Plan:
     unconnected: list[tuple[str, str, object]] = field(default_factory=list)
     loops: list[list[str]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    parameters: dict[str, dict[str, object]] = field(default_factory=dict)  # FMU names, numbers
 
     def inputs_of(self, comp: str) -> list[Link]:
         return [link for link in self.links if link.dst == comp]
@@ -80,13 +82,58 @@ def component_seed(experiment_seed: int, name: str) -> int:
 
 
 def _lookup(comp: ComponentSpec, info: FmuInfo, name: str, where: str, what: str,
-            problems: list[str]) -> Variable | None:
+            problems: list[str], want: tuple[str, ...] = ("input", "output")
+            ) -> Variable | None:
     var = info.variables.get(comp.fmu_name(name))
     if var is None:
         mapped = f" (mapped to {comp.fmu_name(name)!r})" if name in comp.variables else ""
         problems.append(f"{where}: {what}: component {comp.name!r} ({info.path.name}) has no "
-                        f"variable {name!r}{mapped}")
-    return var
+                        f"variable {name!r}{mapped}{_candidates(comp, info, want)}")
+        return None
+    return view(comp, name, var, problems)
+
+
+def _candidates(comp: ComponentSpec, info: FmuInfo, causality: tuple[str, ...]) -> str:
+    """The FMU's variables of that causality no name of the spec maps to: what to map."""
+    taken = set(comp.variables.values())
+    free = [f"{v.name} [{v.unit.name if v.unit else v.type}]" for v in info.variables.values()
+            if v.causality in causality and v.name not in taken]
+    if not free:
+        return ""
+    return (f"; its unmatched {'/'.join(causality)}s: {', '.join(free)} (map one with "
+            f"components.{comp.name}.variables)")
+
+
+def view(comp: ComponentSpec, name: str, var: Variable, problems: list[str]) -> Variable:
+    """An FMU's variable as the spec sees it through `variables: {name: {unit, factor,
+    offset}}`: in the spec's unit, its number scaled (`Variable.scale`)."""
+    scale = comp.scales.get(name)
+    if scale is None:
+        return var
+    where = f"{comp.where}: components.{comp.name}.variables.{name}"
+    if var.type != "Real":
+        problems.append(f"{where}: {var.name} is {var.type}; only Real variables take a unit, "
+                        "factor or offset")
+        return var
+    factor = 1.0 if scale["factor"] is None else float(scale["factor"])
+    offset = float(scale["offset"])
+    unit = var.unit
+    if scale["unit"] is not None:
+        try:
+            unit = parse_unit(scale["unit"])
+        except UnitError as exc:
+            problems.append(f"{where}.unit: {exc}")
+            return var
+        if var.unit is not None and var.unit.compatible(unit):
+            g, o = conversion(var.unit, unit)
+            factor, offset = factor * g, factor * o + offset
+        elif scale["factor"] is None:
+            have = var.unit.name if var.unit is not None else "no unit"
+            problems.append(f"{where}: the FMU's {var.name} is in {have!r}, which does not "
+                            f"convert to {unit.name!r}: give `factor:` (the spec's value = "
+                            "factor * the FMU's number + offset)")
+            return var
+    return dataclasses.replace(var, unit=unit, unit_problem=None, scale=(factor, offset))
 
 
 def _check_value(comp: str, var: Variable, value: object, where: str, problems: list[str]):
@@ -124,8 +171,9 @@ def build_plan(spec: SystemSpec) -> Plan:
             d = 1
         decimation[comp.name] = d
 
-    # parameters, name maps
+    # parameters (as the FMUs' numbers), name maps
     seeds: dict[str, int] = {}
+    parameters: dict[str, dict[str, object]] = {}
     for comp in spec.components.values():
         info = infos.get(comp.name)
         if info is None:
@@ -138,7 +186,7 @@ def build_plan(spec: SystemSpec) -> Plan:
         for name, value in comp.parameters.items():
             where = comp.param_where.get(name, comp.where)
             var = _lookup(comp, info, name, where, f"components.{comp.name}.parameters",
-                          problems)
+                          problems, ("parameter",))
             if var is None:
                 continue
             if var.causality not in ("parameter", "input"):
@@ -147,6 +195,10 @@ def build_plan(spec: SystemSpec) -> Plan:
                                 "and input start values)")
                 continue
             _check_value(comp.name, var, value, where, problems)
+            a, b = var.scale
+            raw = value if (a, b) == (1.0, 0.0) or not isinstance(value, (int, float)) \
+                else (value - b) / a
+            parameters.setdefault(comp.name, {})[var.name] = raw
         seed_var = info.variables.get(comp.fmu_name("seed"))
         if seed_var is not None and seed_var.causality == "parameter" and \
                 seed_var.type == "Integer" and "seed" not in comp.parameters:
@@ -168,7 +220,7 @@ def build_plan(spec: SystemSpec) -> Plan:
     if problems:
         raise CheckError(problems, notes)
     return Plan(spec, infos, decimation, links, stages, graph, ports, columns, n_ticks, seeds,
-                unconnected, loops, notes)
+                unconnected, loops, notes, parameters)
 
 
 def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> list[Link]:
@@ -176,7 +228,7 @@ def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> 
     seen: dict[tuple[str, str], ConnectionSpec] = {}
     for conn in spec.connections:
         ends = []
-        for cname, vname in (conn.src, conn.dst):
+        for (cname, vname), want in ((conn.src, ("output", "parameter")), (conn.dst, ("input",))):
             comp = spec.components.get(cname)
             if comp is None:
                 problems.append(f"{conn.where}: connection {conn}: no component {cname!r} "
@@ -185,7 +237,8 @@ def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> 
                 continue
             info = infos.get(cname)
             ends.append(None if info is None else
-                        _lookup(comp, info, vname, conn.where, f"connection {conn}", problems))
+                        _lookup(comp, info, vname, conn.where, f"connection {conn}", problems,
+                                want))
         src, dst = ends
         if src is None or dst is None:
             continue
@@ -221,10 +274,15 @@ def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> 
                 ug, uo = conversion(src.unit, dst.unit)
             except UnitError as exc:
                 problems.append(f"{conn.where}: connection {conn}: units do not match: {exc} "
-                                "(valid: units of the same dimension)")
+                                "(valid: units of the same dimension; or read the FMU's "
+                                "number in another unit: variables: {NAME: {name: ..., unit: "
+                                "..., factor: ...}})")
                 continue
             # dst = gain * (ug * src + uo) + offset
             gain, offset = conn.gain * ug, conn.gain * uo + conn.offset
+        (fs, os_), (fd, od) = src.scale, dst.scale
+        if (fs, os_, fd, od) != (1.0, 0.0, 1.0, 0.0):  # the FMUs' numbers, not the spec's
+            gain, offset = gain * fs / fd, (gain * os_ + offset - od) / fd
         links.append(Link(conn.src[0], src, conn.dst[0], dst, gain, offset, conn.extrapolate,
                           conn))
     return links
@@ -371,7 +429,9 @@ def _columns(spec: SystemSpec, infos: dict[str, FmuInfo], decimation: dict[str, 
                     if wildcard and var.causality != "output" or var.type == "String":
                         continue
                     hits += 1
-                    taken.setdefault(name, Column(comp.name, comp.spec_name(var.name), var, d))
+                    sname = comp.spec_name(var.name)
+                    taken.setdefault(name, Column(comp.name, sname,
+                                                  view(comp, sname, var, problems), d))
             if hits == 0 and all(c in infos for c in spec.components):
                 problems.append(f"{group.where}: experiment.record: {pattern!r} matches no "
                                 "variable (patterns with * match outputs; plain names any "

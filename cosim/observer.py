@@ -73,6 +73,10 @@ class CsvRecorder:
             buf = (ctypes.c_double * n)()
             self.extra.append((execution.simulators[comp], vrs, buf, n, np.array(idx)))
         self.src = src
+        scaled = [(i, c.var.scale) for i, c in enumerate(cols) if c.var.scale != (1.0, 0.0)]
+        self.scaled = (1 + np.array([i for i, _ in scaled], dtype=np.intp),
+                       np.array([a for _, (a, _) in scaled]),
+                       np.array([b for _, (_, b) in scaled])) if scaled else None
         self._sims = execution.simulators
         self.other = [i for i, c in enumerate(cols)
                       if c.var.causality != "output" and c.var.type != "Real"]
@@ -117,6 +121,9 @@ class CsvRecorder:
             np.take(self.store, self.src, out=row[1:])
             if self.extra or self.other:
                 self._read_extra(row, k)
+            if self.scaled is not None:  # variables the spec reads in its own units
+                idx, a, b = self.scaled
+                row[idx] = row[idx] * a + b
         else:
             due = [d for d in self.groups if k % d == 0 or k == self.n_ticks]
             if not due:
@@ -129,6 +136,9 @@ class CsvRecorder:
             np.take(self.store, self.src, out=row[1:])
             if self.extra or self.other:
                 self._read_extra(row, k)
+            if self.scaled is not None:  # variables the spec reads in its own units
+                idx, a, b = self.scaled
+                row[idx] = row[idx] * a + b
             pattern = tuple(due)
             cols = self._patterns.get(pattern)
             if cols is None:  # the columns of the due groups, with time

@@ -38,6 +38,9 @@ class ComponentSpec:
     dependencies: dict[str, list[str]] | None = None  # output -> inputs it feeds through
     where: str = "?"
     param_where: dict[str, str] = field(default_factory=dict)
+    # spec name -> how the spec reads the FMU's number: {"unit", "factor", "offset"}
+    scales: dict[str, dict[str, Any]] = field(default_factory=dict)
+    isolate: bool = False
 
     def fmu_name(self, name: str) -> str:
         return self.variables.get(name, name)
@@ -109,7 +112,8 @@ ALGORITHMS = ("jacobi", "gauss-seidel")
 _TOP_KEYS = {"name", "description", "extends", "constants", "components", "connections",
              "experiment"}
 _COMP_KEYS = {"fmu", "parameters", "interval", "variables", "dependencies", "replace",
-              "description"}
+              "description", "isolate"}
+_MAP_KEYS = {"name", "unit", "factor", "offset"}
 _CONN_KEYS = {"from", "to", "gain", "offset", "extrapolate"}
 _EXP_KEYS = {"start", "stop", "step", "algorithm", "order", "seed", "loops", "record",
              "flush_interval"}
@@ -354,8 +358,10 @@ def _component(name: str, node: Any, where: str, problems: list[str]) -> Compone
                 problems.append(f"{param_where.get(key, where)}: {prefix}parameters.{key}: "
                                 f"{target} does not exist")
             params[key] = str(target)
-    variables = {str(k): str(v) for k, v in _str_map(
-        node.get("variables"), node.where("variables"), prefix + "variables", problems).items()}
+    variables, scales = _variables(node, prefix, problems)
+    isolate = node.get("isolate", False)
+    if isolate not in (True, False):
+        problems.append(f"{node.where('isolate')}: {prefix}isolate: expected true or false")
     deps = None
     if "dependencies" in node:
         deps = {}
@@ -367,7 +373,41 @@ def _component(name: str, node: Any, where: str, problems: list[str]) -> Compone
                 continue
             deps[str(out)] = [str(i) for i in ins]
     return ComponentSpec(name, fmu.resolve(), params, interval, variables, deps, where,
-                         param_where)
+                         param_where, scales, bool(isolate))
+
+
+def _variables(node: LDict, prefix: str, problems: list[str]
+               ) -> tuple[dict[str, str], dict[str, dict[str, Any]]]:
+    """`variables:` our name -> the FMU's name, or -> {name, unit, factor, offset}: the spec
+    reads the FMU's number v as factor * v + offset in `unit` (the FMU's number converted to
+    `unit` first where the two units convert)."""
+    names: dict[str, str] = {}
+    scales: dict[str, dict[str, Any]] = {}
+    where = node.where("variables")
+    for ours, entry in _str_map(node.get("variables"), where, prefix + "variables",
+                                problems).items():
+        at = f"{where}: {prefix}variables.{ours}"
+        if isinstance(entry, dict):
+            _unknown_keys(entry, _MAP_KEYS, f"{prefix}variables.{ours}.", problems)
+            if "name" not in entry:
+                problems.append(f"{at}: `name:` required (the FMU's variable)")
+                continue
+            scale = {"unit": entry.get("unit"), "factor": entry.get("factor"),
+                     "offset": entry.get("offset", 0.0)}
+            for key in ("factor", "offset"):
+                v = scale[key]
+                number = isinstance(v, (int, float)) and not isinstance(v, bool)
+                if v is not None and not (is_expression(v) or number):
+                    problems.append(f"{at}.{key}: {v!r} is not a number or an '= expression'")
+            if scale["unit"] is not None:
+                scale["unit"] = str(scale["unit"])
+            names[str(ours)], scales[str(ours)] = str(entry["name"]), scale
+        elif isinstance(entry, str):
+            names[str(ours)] = entry
+        else:
+            problems.append(f"{at}: expected the FMU's variable name or a mapping with name, "
+                            "unit, factor, offset")
+    return names, scales
 
 
 def _record(node: Any, where: str, problems: list[str]) -> list[RecordGroup]:
@@ -462,6 +502,17 @@ def _constants(node: Any, where: str, problems: list[str]) -> dict[str, float]:
 def _resolve_expressions(components: dict[str, ComponentSpec], constants: dict[str, float],
                          problems: list[str]) -> None:
     for comp in components.values():
+        for ours, scale in comp.scales.items():
+            for key in ("factor", "offset"):
+                if is_expression(scale[key]):
+                    try:
+                        scale[key] = evaluate(scale[key].lstrip()[1:], constants)
+                    except ExprError as exc:
+                        problems.append(f"{comp.where}: components.{comp.name}.variables."
+                                        f"{ours}.{key}: {exc}")
+            if scale["factor"] == 0:
+                problems.append(f"{comp.where}: components.{comp.name}.variables.{ours}."
+                                "factor: 0 (valid: any number but 0)")
         for key, value in comp.parameters.items():
             if is_expression(value):
                 try:

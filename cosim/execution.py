@@ -77,10 +77,16 @@ class Simulator:
         self.name, self.info, self.log = name, info, deque(maxlen=50)
         self._out_offset = out_offset
         self.unzip = extracted(info.path, info.sha256)
-        prepare_python_host(self.unzip)
-        self.slave = FMU2Slave(guid=info.md.guid, unzipDirectory=str(self.unzip),
-                               modelIdentifier=info.md.coSimulation.modelIdentifier,
-                               instanceName=name)
+        args = dict(guid=info.md.guid, unzipDirectory=str(self.unzip),
+                    modelIdentifier=info.md.coSimulation.modelIdentifier, instanceName=name)
+        if comp.isolate:  # in a child process of its own (cosim.isolation)
+            from .isolation import IsolatedSlave
+
+            self.slave = IsolatedSlave(**args, log=self.log)
+            stack.callback(self.slave.close)
+        else:
+            prepare_python_host(self.unzip)
+            self.slave = FMU2Slave(**args)
         stack.callback(self._free)
         self._instantiated = False
         self.worst = 0  # worst status returned: after error only free, after fatal nothing

@@ -110,11 +110,17 @@ class Master:
     def run(self, on_tick: Callable[[int], None], progress: Callable[[float], None] | None = None
             ) -> None:
         """Step from start to stop; `on_tick(k)` runs after every tick (observers)."""
+        self.advance(0, self.n_ticks, on_tick, progress)
+
+    def advance(self, k0: int, k1: int, on_tick: Callable[[int], None] | None = None,
+                progress: Callable[[float], None] | None = None) -> None:
+        """Step ticks k0 .. k1 - 1 (the system as an FMU steps a stretch at a time); a
+        component stepping over d ticks steps where k is a multiple of d."""
         h, start, n = self.h, self.start, self.n_ticks
         stages = [(st if len(st) > 1 else st[0], self.dec[st[0].name]) for st in self.stages]
         held = bool(self.ex.held_slices)
         last_report = time.perf_counter()
-        for k in range(n):
+        for k in range(k0, k1):
             t = start + k * h
             if self.jacobi:
                 due = [(s, d) for s, d in stages if k % d == 0]
@@ -143,7 +149,8 @@ class Master:
                     self._get_outputs(s, t + hk)
             if held:
                 self.ex.publish(k + 1, n)
-            on_tick(k + 1)
+            if on_tick is not None:
+                on_tick(k + 1)
             if progress is not None and k % 1000 == 0:
                 now = time.perf_counter()
                 if now - last_report > 0.5:

@@ -251,6 +251,16 @@ def cmd_export_ssp(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export_fmu(args: argparse.Namespace) -> int:
+    from .export_fmu import export_fmu
+
+    out = export_fmu(args.spec, Path(args.out), args.input or None, args.output or None,
+                     args.set)
+    print(f"wrote {out}: the co-simulation as one FMI 2.0 co-simulation FMU (check it: "
+          f"cosim info {out})")
+    return 0
+
+
 def cmd_import_ssp(args: argparse.Namespace) -> int:
     from .ssp_import import import_ssp
 
@@ -341,6 +351,16 @@ def parser() -> argparse.ArgumentParser:
     es.add_argument("--set", action="append", default=[], metavar="C.P=V")
     es.add_argument("--stop-time", type=float, default=None)
     es.set_defaults(fn=cmd_export_ssp)
+    ef = sub.add_parser("export-fmu", help="the whole co-simulation as one FMI 2.0 "
+                                           "co-simulation FMU")
+    ef.add_argument("spec")
+    ef.add_argument("out", help="OUT.fmu")
+    ef.add_argument("--input", action="append", default=[], metavar="C.V",
+                    help="an unconnected input as a top-level input (default: all)")
+    ef.add_argument("--output", action="append", default=[], metavar="C.V",
+                    help="a real output as a top-level output (default: those recorded)")
+    ef.add_argument("--set", action="append", default=[], metavar="C.P=V")
+    ef.set_defaults(fn=cmd_export_fmu)
     ip = sub.add_parser("import-ssp", help="an SSP 1.0 package read back into a spec")
     ip.add_argument("ssp")
     ip.add_argument("out", help="OUT.yaml (the FMUs go into OUT_fmus/)")

@@ -55,7 +55,7 @@ def parameter_set(plan: Plan, comp: str) -> ET.Element:
     """The .ssv of one component: its spec parameters and its seed."""
     spec = plan.spec.components[comp]
     info = plan.infos[comp]
-    values = {spec.fmu_name(k): v for k, v in spec.parameters.items()}
+    values = dict(plan.parameters.get(comp, {}))  # the FMU's numbers (after mappings)
     if comp in plan.seeds:
         values[spec.fmu_name("seed")] = plan.seeds[comp]
     root = ET.Element(_q("ssv:ParameterSet"), {"version": "1.0", "name": comp})

@@ -156,3 +156,24 @@ def test_a_labelled_dataset_and_its_classifier(tmp_path):
     held_out = int((table["seed"] % 4).isin(groups).sum())
     assert sum(map(sum, report["confusion"])) == held_out
     assert (out / "classifier.md").is_file() and (out / "confusion.png").is_file()
+
+
+def test_a_variant_whose_fmu_crashes_fails_alone(tmp_path):
+    """Variants run in a forked child of the worker: an FMU that segfaults (a C fixture,
+    not isolated) takes down only its variant's process; the worker runs the next."""
+    crash = tmp_path / "crash.yaml"
+    crash.write_text(yaml.safe_dump({
+        "extends": str(SPECS / "elevator1.yaml"), "name": "crash",
+        "components": {"probe": {"fmu": str(SPECS.parent / "tests" / "c" / "crash_fmu"),
+                                 "parameters": {"crash_time": 1e9}}},
+        "connections": {"add": ["car.position -> probe.u"]}}))
+    doc = {"name": "crashes", "bases": {"C": str(crash)}, "directions": ["down"],
+           "variants": {"one_at_a_time": {"fine": [SHORT], "dies": [SHORT,
+                                                                    "probe.crash_time=2.0"]}},
+           "measures": ["p2p"]}
+    path = tmp_path / "crashes.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    m = run_study(path, tmp_path / "out", workers=1, progress=False, log=lambda _: None)
+    assert m["ok"] == 1 and m["failed"] == ["C__dies__down__s1"]
+    rec = json.loads((tmp_path / "out" / "variants" / "C__dies__down__s1.json").read_text())
+    assert rec["error"] == "the variant's process died (signal 11)"

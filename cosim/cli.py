@@ -261,6 +261,17 @@ def cmd_export_fmu(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_diagnose(args: argparse.Namespace) -> int:
+    from .diagnose_report import run_diagnose
+
+    result = run_diagnose(Path(args.spec), [Path(m) for m in args.measured],
+                          [Path(h) for h in args.holdout], Path(args.out), args.set,
+                          args.workers, args.exclude, figures=not args.no_figures)
+    print(result["summary"])
+    print(f"wrote {Path(args.out) / 'diagnosis.json'} and report.html")
+    return 0
+
+
 def cmd_import_ssp(args: argparse.Namespace) -> int:
     from .ssp_import import import_ssp
 
@@ -361,6 +372,19 @@ def parser() -> argparse.ArgumentParser:
                     help="a real output as a top-level output (default: those recorded)")
     ef.add_argument("--set", action="append", default=[], metavar="C.P=V")
     ef.set_defaults(fn=cmd_export_fmu)
+    dg = sub.add_parser("diagnose", help="which unmodelled effect opens the gap to measured "
+                                         "rides, and how far adding it closes it")
+    dg.add_argument("--spec", required=True)
+    dg.add_argument("--measured", nargs="+", required=True, help="the fitting recording(s)")
+    dg.add_argument("--holdout", nargs="*", default=[], help="recordings the fit does not "
+                    "see (none: the second part of each ride)")
+    dg.add_argument("--out", required=True)
+    dg.add_argument("--set", action="append", default=[], metavar="C.P=V")
+    dg.add_argument("--workers", type=int, default=2)
+    dg.add_argument("--exclude", action="append", default=[], metavar="EFFECT",
+                    help="leave an effect of the catalogue out")
+    dg.add_argument("--no-figures", action="store_true")
+    dg.set_defaults(fn=cmd_diagnose)
     ip = sub.add_parser("import-ssp", help="an SSP 1.0 package read back into a spec")
     ip.add_argument("ssp")
     ip.add_argument("out", help="OUT.yaml (the FMUs go into OUT_fmus/)")

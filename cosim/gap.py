@@ -72,9 +72,29 @@ def _band_rms(f: np.ndarray, p: np.ndarray, centre: float) -> float:
     return math.sqrt(float(np.sum(p[m])) * (f[1] - f[0]))
 
 
-def gap(a: Ride, b: Ride) -> Gap:
-    """The gap between ride a (say, measured) and ride b (simulated)."""
+PARTS = {"first": ("jerk_in", "constant_acceleration", "jerk_out", "constant_speed"),
+         "second": ("constant_speed", "deceleration")}
+
+
+def _part_of(kin: dict, part: str | None) -> dict:
+    """The phases of one part of a ride: `first` is the start and the first half of the
+    constant speed, `second` the second half and the deceleration (two halves of the shaft
+    to fit on one and check on the other)."""
+    if part is None:
+        return kin["phases"]
+    phases = {k: v for k, v in kin["phases"].items() if k in PARTS[part]}
+    if "constant_speed" in phases:
+        t0, t1 = phases["constant_speed"]
+        mid = 0.5 * (t0 + t1)
+        phases["constant_speed"] = (t0, mid) if part == "first" else (mid, t1)
+    return phases
+
+
+def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
+    """The gap between ride a (say, measured) and ride b (simulated); `part` (first,
+    second): only that part of the rides (`PARTS`), without the kinematic channels."""
     ka, kb = kinematics(a), kinematics(b)
+    ka, kb = {**ka, "phases": _part_of(ka, part)}, {**kb, "phases": _part_of(kb, part)}
     hi = min(100.0, 0.4 * min(a.fs, b.fs))
     centres = third_octave_centres(0.5, hi)
     feats: dict[tuple[str, str, str], float] = {}
@@ -121,7 +141,7 @@ def gap(a: Ride, b: Ride) -> Gap:
             lb = np.log(np.maximum(np.interp(grid, fb, psb), _PSD_FLOOR))
             put((axis, phase, "lsd"), math.sqrt(float(np.mean((0.5 * (la - lb)) ** 2))),
                 WEIGHTS["lsd"])
-    for name in KINEMATIC:
+    for name in KINEMATIC if part is None else ():
         va = ka["velocity"] if name == "velocity" else (a[name] if a.has(name) else None)
         vb = kb["velocity"] if name == "velocity" else (b[name] if b.has(name) else None)
         if va is None or vb is None:

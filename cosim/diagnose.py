@@ -1,0 +1,492 @@
+"""`cosim diagnose`: which unmodelled effect opens the gap between model and measured rides,
+how far adding it closes the gap, checked on recordings the fit did not see.
+
+1. Nominal: each recording is simulated as recorded (`gap_report.reproduction`), twice with
+   two noise seeds: the gap G0 and its floor. With no held-out recording, the fit uses the
+   first part of each ride and the check the second (`gap.PARTS`), and the report says so.
+2. Screening: each catalogue effect (status "in the FMUs", not excluded) is simulated once
+   at a probe severity (a quarter of the way from its neutral value to its upper bound; a
+   rail step at the height where the lateral gap is largest), with the nominal run's noise
+   (common random numbers). Its change of the gap features d is a finite-difference
+   sensitivity; the best scaling of d against the residual r0 predicts how far the effect
+   could shrink the gap (linear in the severity).
+3. Fit: for the shortlist, the severity along the probe direction theta(a) = neutral +
+   a (probe - neutral), within the bounds, by parabolic steps on the gap (the nominal and
+   probe runs are the first points); its uncertainty from the features' slope in a and their
+   replicate-seed variance (the floor runs).
+4. Two effects: the effects that best explain what the best one leaves (greedy forward),
+   fitted on top of it.
+5. Held out: every fitted candidate is run on the held-out recordings; a cause is named only
+   where it shrinks the held-out gap (by MIN_SHRINK against the floor) as well. Effects the
+   catalogue marks as confusable, with held-out shrinks within CONFUSED of each other, are
+   named together. No effect that does: "unexplained", with where the gap lies; a gap
+   within SIGNIFICANT x its floor: "no significant gap".
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from .analysis import kinematics
+from .effects import load_catalogue
+from .gap import Gap, gap, shrink
+from .gap_report import _align, _shift, along_shaft, reproduction
+from .recording import Ride, read_ride
+from .spec import load_spec
+
+PROBE = 0.25  # the probe severity: this share of the way from neutral to the upper bound
+MIN_SHRINK = 0.4  # held-out shrink a named cause must reach
+SIGNIFICANT = 1.5  # J below this multiple of its floor (and no feature beyond MAX_Z): no gap
+MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap by itself
+CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
+SHORTLIST = 3
+
+
+class DiagnoseError(ValueError):
+    pass
+
+
+@dataclass
+class Recording:
+    label: str
+    path: Path
+    ride: Ride
+    overrides: list[str]
+    stop: float
+    part: str | None = None
+    warnings: list[str] = field(default_factory=list)
+
+
+@dataclass
+class Effect:
+    name: str
+    params: dict[str, tuple[float, float, float]]  # spec parameter -> neutral, probe, ...
+    lo: float  # the range of the severity a
+    hi: float
+    fixed: dict[str, float] = field(default_factory=dict)  # set with the effect, not fitted
+    confusable: tuple[str, ...] = ()
+
+    def sets(self, a: float) -> dict[str, float]:
+        return {**self.fixed, **{p: n + a * (q - n) for p, (n, q) in self.params.items()}}
+
+
+def _run_one(job: tuple) -> str:
+    """In a pool process: simulate one ride; the results file, or the error."""
+    from .run import simulate
+
+    spec, overrides, stop, seed, out = job
+    try:
+        simulate(spec, out, overrides=overrides, stop_time=stop, seed=seed)
+        return out
+    except Exception as exc:  # a probe outside what the model can run: not a candidate
+        return f"error: {type(exc).__name__}: {exc}"
+
+
+class Simulations:
+    """Runs rides (in a pool of forked processes), keyed by what they simulate."""
+
+    def __init__(self, spec: Path, out: Path, workers: int):
+        self.spec, self.out, self.workers = spec, out, max(1, workers)
+        self.count, self._cache = 0, {}
+        (out / "runs").mkdir(parents=True, exist_ok=True)
+
+    def rides(self, jobs: list[tuple[Recording, dict, int]]) -> list[Ride | None]:
+        todo, keys = [], []
+        for rec, sets, seed in jobs:
+            key = (str(rec.path), tuple(sorted(sets.items())), seed)
+            keys.append(key)
+            if key not in self._cache and key not in [k for k, _ in todo]:
+                over = rec.overrides + [f"{k}={v!r}" for k, v in sets.items()]
+                name = f"run_{len(self._cache) + len(todo):03d}.csv"
+                todo.append((key, (str(self.spec), over, rec.stop, seed,
+                                   str(self.out / "runs" / name))))
+        if todo:
+            self.count += len(todo)
+            if self.workers > 1 and len(todo) > 1 and hasattr(os, "fork"):
+                ctx = multiprocessing.get_context("fork")
+                with ProcessPoolExecutor(min(self.workers, len(todo)), mp_context=ctx) as ex:
+                    done = list(ex.map(_run_one, [j for _, j in todo]))
+            else:
+                done = [_run_one(j) for _, j in todo]
+            for (key, _), res in zip(todo, done):
+                self._cache[key] = None if res.startswith("error:") else read_ride(res)
+        out = []
+        for (rec, _, _), key in zip(jobs, keys):
+            ride = self._cache[key]
+            out.append(None if ride is None else _aligned(rec.ride, ride))
+        return out
+
+
+def _aligned(measured: Ride, sim: Ride) -> Ride:
+    """A copy of a simulated ride on the recording's clock."""
+    return _shift(replace(sim, t=sim.t.copy(), channels=dict(sim.channels)),
+                  _align(measured, sim))
+
+
+# -- the catalogue as fit spaces -------------------------------------------------------------
+def _discrete(p: dict) -> bool:
+    return isinstance(p["neutral"], int) and all(isinstance(b, int) for b in p["bounds"])
+
+
+def effects_from(catalogue: dict, spec, exclude: set[str], located: dict) -> list[Effect]:
+    """One fit space per effect: its continuous parameters moved together from neutral
+    towards the probe; discrete ones stay neutral. `located`: a rail step's height and
+    channel from where the lateral gap is largest."""
+    out = []
+    for name, e in catalogue.items():
+        if e.get("status") != "in the FMUs" or name in exclude:
+            continue
+        params, fixed = {}, {}
+        for pname, p in (e.get("parameters") or {}).items():
+            comp = pname.split(".")[0]
+            if comp != "constants" and comp not in spec.components:
+                break  # the spec lacks the component: not this elevator's effect
+            lo, hi = (float(b) for b in p["bounds"])
+            neutral = p["neutral"]
+            if pname == "car.rail_step_height":
+                fixed[pname] = located.get("height", 0.5 * (lo + hi))
+            elif pname == "car.rail_step_channel":
+                fixed[pname] = located.get("channel", 1)
+            elif _discrete(p):
+                continue
+            elif lo <= float(neutral) <= hi:
+                params[pname] = (float(neutral), float(neutral) + PROBE * (hi - float(neutral))
+                                 if hi > float(neutral) else float(neutral) - PROBE *
+                                 (float(neutral) - lo), lo, hi)
+        else:
+            if not params:
+                continue
+            a_lo, a_hi = -math.inf, math.inf
+            for n, q, lo, hi in params.values():
+                ends = sorted(((lo - n) / (q - n), (hi - n) / (q - n)))
+                a_lo, a_hi = max(a_lo, ends[0]), min(a_hi, ends[1])
+            out.append(Effect(name, {k: (v[0], v[1]) for k, v in params.items()}, a_lo, a_hi,
+                              fixed, tuple(e.get("confusable") or ())))
+    return out
+
+
+# -- residuals -------------------------------------------------------------------------------
+@dataclass
+class Residual:
+    """The gap features of every fitting (or held-out) recording, in one vector."""
+
+    keys: list[tuple]
+    values: np.ndarray
+    weights: np.ndarray
+
+    def total(self) -> float:
+        """The gap metric G (weighted RMS of the features)."""
+        return float(math.sqrt(np.sum(self.weights * self.values ** 2) / np.sum(self.weights)))
+
+    def chi(self, white: np.ndarray) -> float:
+        """J: the mean square of the features in units of their replicate-seed scatter
+        (about 1 for two rides that differ only in noise)."""
+        return float(np.mean(white * self.values ** 2))
+
+
+def whitening(floor: Residual) -> np.ndarray:
+    """1 / scatter^2 per feature: the scatter of a feature's kind (recording, channel,
+    measure; pooled over phases and bands) between two runs that differ only in noise."""
+    kinds: dict[tuple, list[int]] = {}
+    for i, k in enumerate(floor.keys):
+        kinds.setdefault((k[0], k[1], k[3].split("_")[0]), []).append(i)
+    scale = np.empty(len(floor.keys))
+    for idx in kinds.values():
+        scale[idx] = max(float(np.sqrt(np.mean(floor.values[idx] ** 2))), 0.01)
+    return 1.0 / scale ** 2
+
+
+def residual(gaps: list[Gap], labels: list[str], keys: list[tuple] | None = None) -> Residual:
+    vals, ws, ks = [], [], []
+    for g, lab in zip(gaps, labels):
+        for k, v in g.features.items():
+            ks.append((lab, *k))
+            vals.append(v)
+            ws.append(g.weights[k])
+    r = Residual(ks, np.array(vals), np.array(ws))
+    return r if keys is None else _on(r, keys)
+
+
+def _on(r: Residual, keys: list[tuple]) -> Residual:
+    """The residual on another's keys (a feature one run lacks counts as 0: no change)."""
+    index = {k: i for i, k in enumerate(r.keys)}
+    vals = np.array([r.values[index[k]] if k in index else 0.0 for k in keys])
+    ws = np.array([r.weights[index[k]] if k in index else 0.0 for k in keys])
+    return Residual(list(keys), vals, ws)
+
+
+def best_scale(r0: np.ndarray, d: np.ndarray, w: np.ndarray, lo: float, hi: float) -> float:
+    """The a in [lo, hi] minimising the weighted |r0 + a d|^2."""
+    den = float(np.sum(w * d * d))
+    if den <= 0:
+        return 0.0
+    return float(np.clip(-np.sum(w * r0 * d) / den, lo, hi))
+
+
+# -- the diagnosis ---------------------------------------------------------------------------
+@dataclass
+class Candidate:
+    effects: tuple[str, ...]
+    sets: dict[str, float]
+    severity: dict[str, float]  # effect -> a
+    sigma: dict[str, float] = field(default_factory=dict)  # parameter -> 1 sd
+    fit_gap: float = math.nan
+    fit_j: float = math.nan
+    held_gaps: list[float] = field(default_factory=list)
+    held_j: float = math.nan
+
+
+def load_recordings(spec: Path, paths: list[Path], sets: list[str], prefix: str
+                    ) -> list[Recording]:
+    recs = []
+    for i, path in enumerate(paths):
+        ride = read_ride(path)
+        overrides, warnings, stop = reproduction(spec, ride, sets)
+        recs.append(Recording(f"{prefix}{i + 1}:{Path(path).stem}", Path(path), ride,
+                              overrides, round(stop, 3), None, ride.warnings + warnings))
+    return recs
+
+
+class Diagnosis:
+    def __init__(self, spec: Path, fits: list[Recording], holds: list[Recording], out: Path,
+                 workers: int = 2, catalogue: dict | None = None,
+                 exclude: set[str] | None = None, seed: int | None = None):
+        self.spec_path, self.out = Path(spec), Path(out)
+        self.spec = load_spec(spec)
+        self.split = not holds
+        if self.split:  # fit on the first part of each ride, check on the second
+            holds = [replace(r, label=r.label + "/second", part="second") for r in fits]
+            fits = [replace(r, label=r.label + "/first", part="first") for r in fits]
+        self.fits, self.holds = fits, holds
+        self.sims = Simulations(self.spec_path, self.out, workers)
+        self.seed = int(self.spec.experiment.seed if seed is None else seed)
+        self.catalogue = load_catalogue() if catalogue is None else catalogue
+        self.exclude = set(exclude or ())
+        self.log: list[str] = []
+
+    # -- gaps of a setting over a set of recordings --------------------------------------------
+    def _gaps(self, recs: list[Recording], sets_list: list[dict], seed: int
+              ) -> list[list[Gap] | None]:
+        jobs = [(rec, sets, seed) for sets in sets_list for rec in recs]
+        rides = self.sims.rides(jobs)
+        out = []
+        for i in range(len(sets_list)):
+            chunk = rides[i * len(recs):(i + 1) * len(recs)]
+            out.append(None if any(r is None for r in chunk) else
+                       [gap(rec.ride, ride, rec.part) for rec, ride in zip(recs, chunk)])
+        return out
+
+    def _res(self, recs, gaps, keys=None) -> Residual:
+        return residual(gaps, [r.label for r in recs], keys)
+
+    def run(self) -> dict:
+        fits, holds, seed = self.fits, self.holds, self.seed
+        nominal, h_nominal = self._gaps(fits, [{}], seed)[0], self._gaps(holds, [{}], seed)[0]
+        if nominal is None or h_nominal is None:
+            raise DiagnoseError("the nominal model does not run these rides")
+        r0, h0 = self._res(fits, nominal), self._res(holds, h_nominal)
+        floor_r, h_floor_r = self._floor(fits, r0.keys), self._floor(holds, h0.keys)
+        self.white, self.h_white = whitening(floor_r), whitening(h_floor_r)
+        self.j_floor, self.h_j_floor = floor_r.chi(self.white), h_floor_r.chi(self.h_white)
+        floor, h_floor = floor_r.total(), h_floor_r.total()
+        j0, h_j0 = r0.chi(self.white), h0.chi(self.h_white)
+        z = np.sqrt(self.white) * np.abs(r0.values)
+        result = {"fit": [r.label for r in fits], "held_out": [r.label for r in holds],
+                  "split": self.split, "gap_before": r0.total(), "floor": floor,
+                  "held_gap_before": h0.total(), "held_floor": h_floor,
+                  "J_before": j0, "J_floor": self.j_floor, "held_J_before": h_j0,
+                  "held_J_floor": self.h_j_floor, "max_z": float(z.max()),
+                  "where": _where(r0, self.white),
+                  "warnings": [w for r in fits + holds for w in r.warnings]}
+        if j0 < SIGNIFICANT * self.j_floor and z.max() < MAX_Z:
+            result.update(verdict="no significant gap", causes=[], ranking=[],
+                          simulations=self.sims.count, log=self.log)
+            return result
+        effects = effects_from(self.catalogue, self.spec, self.exclude,
+                               self._locate(fits[0]))
+        ranking = sorted(self._screen(effects, r0, seed), key=lambda s: -s["predicted_shrink"])
+        short = [s for s in ranking if s["predicted_shrink"] > 0.15][:SHORTLIST]
+        cands = [c for c in (self._fit(s["effect"], s, r0, {}, seed) for s in short) if c]
+        if cands:  # a second effect on top of the best one
+            best = min(cands, key=lambda c: c.fit_j)
+            pair = self._second(best, ranking, r0, seed)
+            if pair is not None:
+                cands.append(pair)
+        for c in cands:
+            held = self._gaps(holds, [c.sets], seed)[0]
+            if held is not None:
+                rh = self._res(holds, held, h0.keys)
+                c.held_gaps, c.held_j = [rh.total()], rh.chi(self.h_white)
+        result.update(self._verdict(cands, r0, h0, floor, h_floor, ranking))
+        result["simulations"] = self.sims.count
+        return result
+
+    def _shrink_j(self, j0: float, j1: float, held: bool = False) -> float:
+        return shrink(j0, j1, self.h_j_floor if held else self.j_floor)
+
+    def _floor(self, recs: list[Recording], keys: list[tuple]) -> Residual:
+        """The features between the two nominal runs (noise seeds only): the floor, and
+        each feature's replicate-seed scatter."""
+        a = self.sims.rides([(r, {}, self.seed + 1) for r in recs])
+        b = self.sims.rides([(r, {}, self.seed) for r in recs])
+        return residual([gap(x, y, r.part) for r, x, y in zip(recs, a, b)],
+                        [r.label for r in recs], keys)
+
+    def _locate(self, rec: Recording) -> dict:
+        """Where a rail step would sit: the lateral 1 m bin with the largest gap, as the
+        height of the rail at the car's bottom shoes; its axis as the channel."""
+        sim = self.sims.rides([(rec, {}, self.seed)])[0]
+        km, ks = kinematics(rec.ride), kinematics(sim)
+        bins = [b for b in along_shaft(rec.ride, sim, km, ks) if b["axis"] in ("acc_x",
+                                                                               "acc_y")]
+        if not bins:
+            return {}
+        top = max(bins, key=lambda b: abs(b["log_rms_ratio"]))
+        car = self.spec.components.get("car")
+        p = car.parameters if car is not None else {}
+        lift = float(p.get("com_height", 1.3)) - float(p.get("shoe_bottom", 1.25))
+        return {"height": top["height_m"] + 0.5 + lift,
+                "channel": 1 if top["axis"] == "acc_y" else 0}
+
+    def _screen(self, effects: list[Effect], r0: Residual, seed: int) -> list:
+        gaps = self._gaps(self.fits, [e.sets(1.0) for e in effects], seed)
+        out, j0 = [], r0.chi(self.white)
+        for e, g in zip(effects, gaps):
+            if g is None:
+                self.log.append(f"{e.name}: the probe did not run; left out")
+                continue
+            r1 = self._res(self.fits, g, r0.keys)
+            d = r1.values - r0.values
+            a = best_scale(r0.values, d, self.white, e.lo, e.hi)
+            pred = Residual(r0.keys, r0.values + a * d, r0.weights).chi(self.white)
+            out.append({"effect": e, "name": e.name, "probe": e.sets(1.0), "d": d,
+                        "probe_J": r1.chi(self.white), "a_linear": a,
+                        "predicted_shrink": self._shrink_j(j0, pred)})
+        return out
+
+    def _fit(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
+             ) -> Candidate | None:
+        """The severity a of e (on top of `base`) minimising J on the fitting recordings:
+        parabolic steps through the points known (a = 0: the base run, a = 1: the probe)."""
+        white = self.white
+        pts: dict[float, Residual] = {0.0: r0}
+        if not base:
+            pts[1.0] = Residual(r0.keys, r0.values + screen["d"], r0.weights)
+        a = float(np.clip(screen["a_linear"], e.lo, e.hi))
+        for _ in range(3):
+            if any(abs(a - k) < 1e-3 * max(1.0, abs(a)) for k in pts):
+                break
+            g = self._gaps(self.fits, [{**base, **e.sets(a)}], seed)[0]
+            if g is None:
+                break
+            pts[a] = self._res(self.fits, g, r0.keys)
+            a = _parabola_min({k: v.chi(white) for k, v in pts.items()}, e.lo, e.hi)
+        best = min(pts, key=lambda k: pts[k].chi(white))
+        if best == 0.0:
+            return None
+        near = sorted(pts, key=lambda k: abs(k - best))[1]
+        slope = (pts[best].values - pts[near].values) / (best - near)
+        info = float(np.sum(white * slope ** 2))  # whitened: var(a) = 1 / sum(W s^2)
+        sd_a = 1.0 / math.sqrt(info) if info > 0 else math.inf
+        sd = {p: abs(q - n) * sd_a for p, (n, q) in e.params.items()}
+        earlier = tuple(base.get("__effects__", ()))
+        sets = {**{k: v for k, v in base.items() if k != "__effects__"}, **e.sets(best)}
+        return Candidate((*earlier, e.name), sets, {e.name: best}, sd, pts[best].total(),
+                         fit_j=pts[best].chi(white))
+
+    def _second(self, best: Candidate, ranking: list, r0: Residual, seed: int
+                ) -> Candidate | None:
+        g = self._gaps(self.fits, [best.sets], seed)[0]
+        r_a = self._res(self.fits, g, r0.keys)
+        j_a, options = r_a.chi(self.white), []
+        for s in ranking:
+            if s["name"] in best.effects:
+                continue
+            a = best_scale(r_a.values, s["d"], self.white, s["effect"].lo, s["effect"].hi)
+            pred = Residual(r0.keys, r_a.values + a * s["d"], r0.weights).chi(self.white)
+            options.append((self._shrink_j(j_a, pred), s, a))
+        if not options:
+            return None
+        gain, s, a = max(options, key=lambda o: o[0])
+        if gain < 0.25:
+            return None
+        base = {**best.sets, "__effects__": best.effects}
+        c = self._fit(s["effect"], {**s, "a_linear": a}, r_a, base, seed)
+        if c is None or c.fit_j > j_a - 0.25 * (j_a - self.j_floor):
+            return None
+        c.severity = {**best.severity, **c.severity}
+        c.sigma = {**best.sigma, **c.sigma}
+        return c
+
+    def _verdict(self, cands, r0: Residual, h0: Residual, floor, h_floor, ranking) -> dict:
+        j0, h_j0 = r0.chi(self.white), h0.chi(self.h_white)
+        rows = []
+        for c in cands:
+            ok = bool(c.held_gaps)
+            rows.append({
+                "effects": list(c.effects), "parameters": c.sets, "sigma": c.sigma,
+                "severity": c.severity, "fit_gap": c.fit_gap, "fit_J": c.fit_j,
+                "fit_shrink_gap": shrink(r0.total(), c.fit_gap, floor),
+                "fit_shrink": self._shrink_j(j0, c.fit_j),
+                "held_gap": c.held_gaps[0] if ok else math.nan,
+                "held_J": c.held_j if ok else math.nan,
+                "held_shrink_gap": shrink(h0.total(), c.held_gaps[0], h_floor) if ok
+                else math.nan,
+                "held_shrink": self._shrink_j(h_j0, c.held_j, True) if ok else math.nan})
+        rows.sort(key=lambda r: -np.nan_to_num(r["held_shrink"], nan=-9))
+        named = [r for r in rows if r["held_shrink"] >= MIN_SHRINK and
+                 r["fit_shrink"] >= MIN_SHRINK]
+        if named and len(named[0]["effects"]) > 1:  # a pair only if it beats its first alone
+            single = [r for r in named if r["effects"] == named[0]["effects"][:1]]
+            if single and named[0]["held_shrink"] < single[0]["held_shrink"] + 0.1:
+                named.remove(named[0])
+        screen = [{"effect": s["name"], "predicted_shrink": s["predicted_shrink"],
+                   "probe": s["probe"], "probe_J": s["probe_J"]} for s in ranking]
+        if not named:
+            return {"verdict": "unexplained", "causes": [], "candidates": rows,
+                    "ranking": screen, "log": self.log}
+        top = named[0]
+        causes = list(top["effects"])
+        for other in named[1:]:  # confusable effects that do as well are named with it
+            if len(other["effects"]) == 1 and len(causes) == 1 and \
+                    abs(other["held_shrink"] - top["held_shrink"]) < CONFUSED and \
+                    self._confusable(causes[0], other["effects"][0]):
+                causes.append(other["effects"][0])
+        joined = " + ".join(causes) if len(top["effects"]) > 1 else " or ".join(causes)
+        return {"verdict": joined, "causes": causes, "chosen": top, "candidates": rows,
+                "ranking": screen, "log": self.log}
+
+    def _confusable(self, a: str, b: str) -> bool:
+        ca = self.catalogue.get(a, {}).get("confusable") or {}
+        cb = self.catalogue.get(b, {}).get("confusable") or {}
+        return b in ca or a in cb
+
+
+def _parabola_min(pts: dict[float, float], lo: float, hi: float) -> float:
+    """The minimum of a parabola through the three best points of J(a), within bounds
+    (without a minimum: a step on past the best point)."""
+    xs = sorted(pts, key=lambda k: pts[k])[:3]
+    if len(xs) < 3:
+        return float(np.clip(2 * xs[0] if xs[0] else 1.0, lo, hi))
+    c2, c1, _ = np.polyfit(xs, [pts[x] for x in xs], 2)
+    if c2 <= 0:
+        far = max(xs, key=lambda x: abs(x - xs[0]))
+        return float(np.clip(xs[0] + 2 * (xs[0] - far), lo, hi))
+    return float(np.clip(-c1 / (2 * c2), lo, hi))
+
+
+def _where(r: Residual, white: np.ndarray, n: int = 5) -> list[dict]:
+    """The features that carry the most of J, with their value and z (in scatters)."""
+    share = white * r.values ** 2
+    total = float(share.sum()) or 1.0
+    idx = np.argsort(-share)[:n]
+    return [{"where": list(r.keys[i]), "value": float(r.values[i]),
+             "z": float(np.sqrt(white[i]) * abs(r.values[i])), "share": float(share[i] / total)}
+            for i in idx]

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import kinematics
+from .analysis import AXES, kinematics
 from .effects import load_catalogue
 from .gap import Gap, gap, shrink
 from .gap_report import _align, _shift, along_shaft, reproduction
@@ -62,6 +62,7 @@ class Recording:
     stop: float
     part: str | None = None
     warnings: list[str] = field(default_factory=list)
+    sensor_sd: dict[str, float] = field(default_factory=dict)  # white noise added to sims
 
 
 @dataclass
@@ -118,10 +119,37 @@ class Simulations:
             for (key, _), res in zip(todo, done):
                 self._cache[key] = None if res.startswith("error:") else read_ride(res)
         out = []
-        for (rec, _, _), key in zip(jobs, keys):
+        for (rec, _, seed), key in zip(jobs, keys):
             ride = self._cache[key]
-            out.append(None if ride is None else _aligned(rec.ride, ride))
+            out.append(None if ride is None else _with_sensor(_aligned(rec.ride, ride), rec,
+                                                              seed))
         return out
+
+
+def _with_sensor(sim: Ride, rec: Recording, seed: int) -> Ride:
+    """The simulated sensor with the recording's own white noise beyond the model's (its
+    measuring chain), drawn from the simulation's seed: runs with one seed share it."""
+    if not rec.sensor_sd:
+        return sim
+    rng = np.random.default_rng([seed, sum(map(ord, str(rec.path)))])
+    for axis, sd in rec.sensor_sd.items():
+        sim.channels[axis] = sim.channels[axis] + rng.normal(0.0, sd, len(sim.t))
+    return sim
+
+
+def sensor_noise(measured: Ride, sim: Ride) -> dict[str, float]:
+    """Per axis, the white noise (sd, m/s^2) the recording has beyond the model at
+    standstill before the ride: sensor and measuring chain, not the elevator."""
+    start = kinematics(measured)["figures"]["start_s"] - 0.2
+    out = {}
+    for axis in AXES:
+        m, s = (measured.t > 0.1) & (measured.t < start), (sim.t > 0.1) & (sim.t < start)
+        if m.sum() < 100 or s.sum() < 100:
+            continue
+        extra = float(np.var(measured[axis][m]) - np.var(sim[axis][s]))
+        if extra > 0:
+            out[axis] = math.sqrt(extra)
+    return out
 
 
 def _aligned(measured: Ride, sim: Ride) -> Ride:
@@ -288,6 +316,9 @@ class Diagnosis:
 
     def run(self) -> dict:
         fits, holds, seed = self.fits, self.holds, self.seed
+        for rec in fits + holds:  # the recordings' own sensor noise, from standstill
+            rec.sensor_sd = {}
+            rec.sensor_sd = sensor_noise(rec.ride, self.sims.rides([(rec, {}, seed)])[0])
         nominal, h_nominal = self._gaps(fits, [{}], seed)[0], self._gaps(holds, [{}], seed)[0]
         if nominal is None or h_nominal is None:
             raise DiagnoseError("the nominal model does not run these rides")

@@ -9,8 +9,9 @@ per channel and per ride phase (each ride's own phases, matched by name):
 - `lsd`: log-spectral distance of the PSDs, sqrt(mean((ln(Pa/Pb) / 2)²)) over 0.5..100 Hz (an
   amplitude log-ratio, like the others); weight 4;
 - kinematic channels (position, velocity, motor_torque, where both rides have them): the RMS
-  difference over the ride after aligning the two in time (the lag maximising the velocity
-  correlation), divided by the first ride's RMS; weight 4.
+  difference over the ride, low-passed at 2 Hz (the motion and the mean torque; the
+  vibration is the spectral features'), after aligning the two in time (the lag maximising
+  the velocity correlation), divided by the first ride's RMS; weight 4.
 The total is the weighted RMS of all features. Report it beside the noise floor G_floor (the
 gap between two simulations that differ only in their noise seed), and a change's effect as
 `shrink` = (G_before - G_after) / (G_before - G_floor). Floors keep logs finite: RMS and p2p below
@@ -31,6 +32,7 @@ from .ride import peak_to_peak
 
 WEIGHTS = {"band": 1.0, "p2p": 2.0, "a95": 2.0, "lsd": 4.0, "kinematic": 4.0}
 KINEMATIC = ("position", "velocity", "motor_torque")
+KINEMATIC_HZ = 2.0  # the kinematic channels are compared below this frequency
 PHASES = ("jerk_in", "constant_acceleration", "jerk_out", "constant_speed", "deceleration")
 _RMS_FLOOR, _PSD_FLOOR = 1e-5, 1e-12
 MIN_SPECTRAL_S = 2.0  # phases shorter than this give p2p features only
@@ -161,10 +163,20 @@ def _aligned_difference(a, b, ka, kb, va, vb) -> float:
     ub = np.interp(t, b.t, kb["velocity"])
     corr = np.correlate(ua - ua.mean(), ub - ub.mean(), mode="full")
     lag = (int(np.argmax(corr)) - (len(t) - 1)) / fs
-    xa = np.interp(t, a.t, va)
-    xb = np.interp(t - lag, b.t, vb, left=vb[0], right=vb[-1])
+    xa = _slow(np.interp(t, a.t, va), fs)
+    xb = _slow(np.interp(t - lag, b.t, vb, left=vb[0], right=vb[-1]), fs)
     scale = max(float(np.sqrt(np.mean(xa ** 2))), 1e-9)
     return float(np.sqrt(np.mean((xa - xb) ** 2)) / scale)
+
+
+def _slow(x: np.ndarray, fs: float) -> np.ndarray:
+    """Below KINEMATIC_HZ: the kinematic channels compare the motion and the mean torque
+    (the spectral features see the vibration; a torque ripple's phase is not the model's)."""
+    from scipy.signal import butter, sosfiltfilt
+
+    if len(x) < 64 or fs <= 4 * KINEMATIC_HZ:
+        return x
+    return sosfiltfilt(butter(2, KINEMATIC_HZ, fs=fs, output="sos"), x)
 
 
 def shrink(before: float, after: float, floor: float) -> float:

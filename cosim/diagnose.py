@@ -43,10 +43,11 @@ from .spec import load_spec
 
 PROBE = 0.25  # the probe severity: this share of the way from neutral to the upper bound
 MIN_SHRINK = 0.4  # held-out shrink a named cause must reach
-SIGNIFICANT = 1.5  # J below this multiple of its floor (and no feature beyond MAX_Z): no gap
+SIGNIFICANT = 1.3  # G below this multiple of its floor (and no feature beyond MAX_Z): no gap
 MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap by itself
 CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
 SHORTLIST = 3
+FIT_STEPS = 4  # runs per fitted severity at most
 
 
 class DiagnoseError(ValueError):
@@ -219,15 +220,19 @@ class Residual:
         return float(np.mean(white * self.values ** 2))
 
 
-def whitening(floor: Residual) -> np.ndarray:
+def whitening(floors: list[Residual]) -> np.ndarray:
     """1 / scatter^2 per feature: the scatter of a feature's kind (recording, channel,
-    measure; pooled over phases and bands) between two runs that differ only in noise."""
+    measure; pooled over phases, bands and the kinematic channels) between runs that differ
+    only in their noise seed."""
+    keys = floors[0].keys
     kinds: dict[tuple, list[int]] = {}
-    for i, k in enumerate(floor.keys):
-        kinds.setdefault((k[0], k[1], k[3].split("_")[0]), []).append(i)
-    scale = np.empty(len(floor.keys))
+    for i, k in enumerate(keys):
+        kind = "kinematic" if k[2] == "ride" else k[1]
+        kinds.setdefault((k[0], kind, k[3].split("_")[0]), []).append(i)
+    both = np.concatenate([f.values[None, :] for f in floors])
+    scale = np.empty(len(keys))
     for idx in kinds.values():
-        scale[idx] = max(float(np.sqrt(np.mean(floor.values[idx] ** 2))), 0.01)
+        scale[idx] = max(float(np.sqrt(np.mean(both[:, idx] ** 2))), 0.01)
     return 1.0 / scale ** 2
 
 
@@ -323,10 +328,12 @@ class Diagnosis:
         if nominal is None or h_nominal is None:
             raise DiagnoseError("the nominal model does not run these rides")
         r0, h0 = self._res(fits, nominal), self._res(holds, h_nominal)
-        floor_r, h_floor_r = self._floor(fits, r0.keys), self._floor(holds, h0.keys)
-        self.white, self.h_white = whitening(floor_r), whitening(h_floor_r)
-        self.j_floor, self.h_j_floor = floor_r.chi(self.white), h_floor_r.chi(self.h_white)
-        floor, h_floor = floor_r.total(), h_floor_r.total()
+        floors, h_floors = self._floor(fits, r0.keys), self._floor(holds, h0.keys)
+        self.white, self.h_white = whitening(floors), whitening(h_floors)
+        self.j_floor = float(np.mean([f.chi(self.white) for f in floors]))
+        self.h_j_floor = float(np.mean([f.chi(self.h_white) for f in h_floors]))
+        floor = float(np.mean([f.total() for f in floors]))
+        h_floor = float(np.mean([f.total() for f in h_floors]))
         j0, h_j0 = r0.chi(self.white), h0.chi(self.h_white)
         z = np.sqrt(self.white) * np.abs(r0.values)
         result = {"fit": [r.label for r in fits], "held_out": [r.label for r in holds],
@@ -336,7 +343,8 @@ class Diagnosis:
                   "held_J_floor": self.h_j_floor, "max_z": float(z.max()),
                   "where": _where(r0, self.white),
                   "warnings": [w for r in fits + holds for w in r.warnings]}
-        if j0 < SIGNIFICANT * self.j_floor and z.max() < MAX_Z:
+        if r0.total() < SIGNIFICANT * floor and h0.total() < SIGNIFICANT * h_floor and \
+                z.max() < MAX_Z:
             result.update(verdict="no significant gap", causes=[], ranking=[],
                           simulations=self.sims.count, log=self.log)
             return result
@@ -362,13 +370,16 @@ class Diagnosis:
     def _shrink_j(self, j0: float, j1: float, held: bool = False) -> float:
         return shrink(j0, j1, self.h_j_floor if held else self.j_floor)
 
-    def _floor(self, recs: list[Recording], keys: list[tuple]) -> Residual:
-        """The features between the two nominal runs (noise seeds only): the floor, and
-        each feature's replicate-seed scatter."""
-        a = self.sims.rides([(r, {}, self.seed + 1) for r in recs])
+    def _floor(self, recs: list[Recording], keys: list[tuple]) -> list[Residual]:
+        """The features between the nominal run and two replicas with other noise seeds:
+        the floor, and each feature's replicate-seed scatter."""
         b = self.sims.rides([(r, {}, self.seed) for r in recs])
-        return residual([gap(x, y, r.part) for r, x, y in zip(recs, a, b)],
-                        [r.label for r in recs], keys)
+        out = []
+        for k in (1, 2):
+            a = self.sims.rides([(r, {}, self.seed + k) for r in recs])
+            out.append(residual([gap(x, y, r.part) for r, x, y in zip(recs, a, b)],
+                                [r.label for r in recs], keys))
+        return out
 
     def _locate(self, rec: Recording) -> dict:
         """Where a rail step would sit: the lateral 1 m bin with the largest gap, as the
@@ -411,7 +422,7 @@ class Diagnosis:
         if not base:
             pts[1.0] = Residual(r0.keys, r0.values + screen["d"], r0.weights)
         a = float(np.clip(screen["a_linear"], e.lo, e.hi))
-        for _ in range(3):
+        for _ in range(FIT_STEPS):
             if any(abs(a - k) < 1e-3 * max(1.0, abs(a)) for k in pts):
                 break
             g = self._gaps(self.fits, [{**base, **e.sets(a)}], seed)[0]
@@ -424,8 +435,9 @@ class Diagnosis:
             return None
         near = sorted(pts, key=lambda k: abs(k - best))[1]
         slope = (pts[best].values - pts[near].values) / (best - near)
-        info = float(np.sum(white * slope ** 2))  # whitened: var(a) = 1 / sum(W s^2)
-        sd_a = 1.0 / math.sqrt(info) if info > 0 else math.inf
+        info = float(np.sum(white * slope ** 2))  # whitened: var(a) = 1 / sum(W s^2),
+        excess = max(1.0, pts[best].chi(white) / self.j_floor)  # times what noise leaves
+        sd_a = math.sqrt(excess / info) if info > 0 else math.inf
         sd = {p: abs(q - n) * sd_a for p, (n, q) in e.params.items()}
         earlier = tuple(base.get("__effects__", ()))
         sets = {**{k: v for k, v in base.items() if k != "__effects__"}, **e.sets(best)}

@@ -1,0 +1,106 @@
+"""`cosim diagnose` on recordings made by our own model with an effect injected, with sensor
+noise and another noise seed (a check of the pipeline: the withheld-truth benchmark needs the
+separate truth model, see the issue): a slot ripple is found and fitted, a null pair shows no
+significant gap, a resonance no catalogue effect has is "unexplained" where it lies."""
+
+from __future__ import annotations
+
+import ast
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from elevator_helpers import SPECS
+from scipy.signal import iirpeak, lfilter
+
+from cosim.diagnose_report import run_diagnose
+from cosim.make_recording import write_recording
+from cosim.run import simulate
+
+E1 = SPECS / "elevator1.yaml"
+DOWN = ["controller.start_floor=3", "controller.target_floor=1", "car.initial_position=6.0",
+        "hoisting.initial_position=6.0"]
+UP = ["controller.start_floor=1", "controller.target_floor=3", "car.initial_position=0.0",
+      "hoisting.initial_position=0.0"]
+
+
+def _recording(tmp: Path, name: str, ride: list[str], sets: list[str], seed: int) -> Path:
+    run = simulate(E1, tmp / f"sim_{name}.csv", overrides=ride + sets, stop_time=14.0,
+                   seed=seed)
+    return write_recording(run.csv, tmp / f"{name}.csv", rate=1000.0, noise_psd=1e-6,
+                           seed=seed, spec=run.plan.spec)
+
+
+@pytest.fixture(scope="module")
+def recordings(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("recordings")
+    slot = ["drive.ripple_slot=20.0"]
+    return {"slot": _recording(tmp, "slot", DOWN, slot, 7),
+            "slot_held": _recording(tmp, "slot_held", UP, slot, 8),
+            "null": _recording(tmp, "null", DOWN, [], 9),
+            "null_held": _recording(tmp, "null_held", UP, [], 10)}
+
+
+def _door_mode(src: Path, dst: Path, seed: int, f0: float = 34.0, rms: float = 0.08) -> Path:
+    """A door-panel resonance near 35 Hz in acc_y while the car moves: in no catalogue."""
+    lines = src.read_text().splitlines()
+    cols = lines[1].split(",")
+    data = np.loadtxt(src, delimiter=",", skiprows=2)
+    fs = 1.0 / (data[1, 0] - data[0, 0])
+    b, a = iirpeak(f0, 20.0, fs=fs)
+    x = lfilter(b, a, np.random.default_rng(seed).normal(size=len(data)))
+    moving = np.abs(data[:, cols.index("velocity")]) > 0.05
+    x = x * moving * rms / np.sqrt(np.mean(x[moving] ** 2))
+    data[:, cols.index("acc_y")] += x
+    with open(dst, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines[:2]) + "\n")
+        np.savetxt(f, data, delimiter=",", fmt="%.10g")
+    shutil.copy(src.with_suffix(".yaml"), dst.with_suffix(".yaml"))
+    return dst
+
+
+def test_a_slot_ripple_is_found_fitted_and_checked(recordings, tmp_path):
+    r = run_diagnose(E1, [recordings["slot"]], [recordings["slot_held"]], tmp_path,
+                     figures=True)
+    assert r["verdict"] == "slot_torque_ripple", r["summary"]
+    c = r["chosen"]
+    fitted, sd = c["parameters"]["drive.ripple_slot"], c["sigma"]["drive.ripple_slot"]
+    assert abs(fitted - 20.0) < 2 * sd, (fitted, sd)  # the truth within 2 sd
+    assert c["held_shrink"] >= 0.7 and c["fit_shrink"] >= 0.7
+    assert r["simulations"] <= 40
+    assert (tmp_path / "diagnosis.json").is_file()
+    page = (tmp_path / "report.html").read_text()
+    assert "slot_torque_ripple" in page and page.count("data:image/png;base64") == 3
+
+
+def test_a_null_pair_has_no_significant_gap(recordings, tmp_path):
+    r = run_diagnose(E1, [recordings["null"]], [recordings["null_held"]], tmp_path,
+                     figures=False)
+    assert r["verdict"] == "no significant gap" and r["causes"] == []
+    assert r["simulations"] == 6
+    # without a held-out recording: the two parts of the one ride, and it says so
+    r = run_diagnose(E1, [recordings["null"]], [], tmp_path / "split", figures=False)
+    assert r["split"] and "no held-out recording" in r["summary"]
+    assert r["verdict"] == "no significant gap"
+
+
+def test_a_mode_outside_the_catalogue_is_unexplained_where_it_lies(recordings, tmp_path):
+    fit = _door_mode(recordings["null"], tmp_path / "door.csv", 3)
+    held = _door_mode(recordings["null_held"], tmp_path / "door_held.csv", 4)
+    r = run_diagnose(E1, [fit], [held], tmp_path / "out", figures=False)
+    assert r["verdict"] == "unexplained" and r["causes"] == []
+    top = r["where"][0]["where"]
+    assert top[1] == "acc_y" and top[3] in ("band_31.6Hz", "band_39.8Hz")
+    assert "acc_y" in r["summary"] and "31.6Hz" in r["summary"]
+
+
+def test_the_diagnosis_code_never_imports_the_truth_model():
+    """The benchmark's truth (benchmarks/truth/) must stay out of what it scores."""
+    root = Path(__file__).resolve().parent.parent / "cosim"
+    for path in root.glob("*.py"):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            assert not any("truth" in n or n.startswith("benchmarks") for n in names), path

@@ -1,26 +1,28 @@
 """`cosim diagnose`: which unmodelled effect opens the gap between model and measured rides,
 how far adding it closes the gap, checked on recordings the fit did not see.
 
-1. Nominal: each recording is simulated as recorded (`gap_report.reproduction`), twice with
-   two noise seeds: the gap G0 and its floor. With no held-out recording, the fit uses the
-   first part of each ride and the check the second (`gap.PARTS`), and the report says so.
+1. Nominal: each recording is simulated as recorded (`gap_report.reproduction`) with three
+   noise seeds: the gap G, its floor, and each feature's scatter between seeds (pooled per
+   recording, channel and measure: `whitening`). J is the mean square of the features in
+   units of that scatter. The recording's own white noise beyond the model's at standstill
+   (its sensor) is added to every simulated ride. With no held-out recording, the fit uses
+   the first part of each ride and the check the second (`gap.PARTS`), and it says so.
 2. Screening: each catalogue effect (status "in the FMUs", not excluded) is simulated once
    at a probe severity (a quarter of the way from its neutral value to its upper bound; a
    rail step at the height where the lateral gap is largest), with the nominal run's noise
-   (common random numbers). Its change of the gap features d is a finite-difference
-   sensitivity; the best scaling of d against the residual r0 predicts how far the effect
-   could shrink the gap (linear in the severity).
+   (common random numbers). Its change of the features d is a finite-difference
+   sensitivity; the best scaling of d against the residual r0 predicts the shrink of J.
 3. Fit: for the shortlist, the severity along the probe direction theta(a) = neutral +
-   a (probe - neutral), within the bounds, by parabolic steps on the gap (the nominal and
-   probe runs are the first points); its uncertainty from the features' slope in a and their
-   replicate-seed variance (the floor runs).
-4. Two effects: the effects that best explain what the best one leaves (greedy forward),
+   a (probe - neutral), within the bounds, by parabolic steps on J (the nominal and probe
+   runs are the first points); its sd from the features' slope in a and their scatter,
+   inflated by the excess J the fit leaves.
+4. Two effects: the effect that best explains what the best one leaves (greedy forward),
    fitted on top of it.
 5. Held out: every fitted candidate is run on the held-out recordings; a cause is named only
-   where it shrinks the held-out gap (by MIN_SHRINK against the floor) as well. Effects the
-   catalogue marks as confusable, with held-out shrinks within CONFUSED of each other, are
-   named together. No effect that does: "unexplained", with where the gap lies; a gap
-   within SIGNIFICANT x its floor: "no significant gap".
+   where J shrinks by MIN_SHRINK there and on the fit, leaving no feature LEFT_Z scatters
+   off. Confusable effects (catalogue) within CONFUSED of each other are named together.
+   No such effect: "unexplained", with where the gap lies; G within SIGNIFICANT x its floor
+   and no feature MAX_Z scatters off: "no significant gap".
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
+import zlib
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -48,6 +51,7 @@ MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap b
 CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
 SHORTLIST = 3
 FIT_STEPS = 4  # runs per fitted severity at most
+LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off
 
 
 class DiagnoseError(ValueError):
@@ -132,7 +136,7 @@ def _with_sensor(sim: Ride, rec: Recording, seed: int) -> Ride:
     measuring chain), drawn from the simulation's seed: runs with one seed share it."""
     if not rec.sensor_sd:
         return sim
-    rng = np.random.default_rng([seed, sum(map(ord, str(rec.path)))])
+    rng = np.random.default_rng([seed, zlib.crc32(rec.label.encode())])
     for axis, sd in rec.sensor_sd.items():
         sim.channels[axis] = sim.channels[axis] + rng.normal(0.0, sd, len(sim.t))
     return sim
@@ -274,6 +278,7 @@ class Candidate:
     fit_j: float = math.nan
     held_gaps: list[float] = field(default_factory=list)
     held_j: float = math.nan
+    held_z: float = math.nan  # the largest held-out feature left, in scatters
 
 
 def load_recordings(spec: Path, paths: list[Path], sets: list[str], prefix: str
@@ -363,6 +368,7 @@ class Diagnosis:
             if held is not None:
                 rh = self._res(holds, held, h0.keys)
                 c.held_gaps, c.held_j = [rh.total()], rh.chi(self.h_white)
+                c.held_z = float((np.sqrt(self.h_white) * np.abs(rh.values)).max())
         result.update(self._verdict(cands, r0, h0, floor, h_floor, ranking))
         result["simulations"] = self.sims.count
         return result
@@ -482,10 +488,11 @@ class Diagnosis:
                 "held_J": c.held_j if ok else math.nan,
                 "held_shrink_gap": shrink(h0.total(), c.held_gaps[0], h_floor) if ok
                 else math.nan,
-                "held_shrink": self._shrink_j(h_j0, c.held_j, True) if ok else math.nan})
+                "held_shrink": self._shrink_j(h_j0, c.held_j, True) if ok else math.nan,
+                "held_max_z": c.held_z})
         rows.sort(key=lambda r: -np.nan_to_num(r["held_shrink"], nan=-9))
         named = [r for r in rows if r["held_shrink"] >= MIN_SHRINK and
-                 r["fit_shrink"] >= MIN_SHRINK]
+                 r["fit_shrink"] >= MIN_SHRINK and r["held_max_z"] < LEFT_Z]
         if named and len(named[0]["effects"]) > 1:  # a pair only if it beats its first alone
             single = [r for r in named if r["effects"] == named[0]["effects"][:1]]
             if single and named[0]["held_shrink"] < single[0]["held_shrink"] + 0.1:

@@ -1,7 +1,8 @@
 """`cosim diagnose` on recordings made by our own model with an effect injected, with sensor
 noise and another noise seed (a check of the pipeline: the withheld-truth benchmark needs the
 separate truth model, see the issue): a slot ripple is found and fitted, a null pair shows no
-significant gap, a resonance no catalogue effect has is "unexplained" where it lies."""
+significant gap, a resonance no catalogue effect has is "unexplained" where it lies, and so
+is the slot ripple's gap with the slot ripple left out of the catalogue."""
 
 from __future__ import annotations
 
@@ -72,6 +73,16 @@ def test_a_slot_ripple_is_found_fitted_and_checked(recordings, tmp_path):
     assert (tmp_path / "diagnosis.json").is_file()
     page = (tmp_path / "report.html").read_text()
     assert "slot_torque_ripple" in page and page.count("data:image/png;base64") == 3
+
+
+def test_with_the_true_effect_left_out_no_wrong_cause_is_named(recordings, tmp_path):
+    """Leave-one-out: without the slot ripple in the catalogue the supply ripple explains
+    part of the gap (its lines sweep through the same bands while the car decelerates), but
+    leaves the slot line: "unexplained", not a confident wrong cause."""
+    r = run_diagnose(E1, [recordings["slot"]], [recordings["slot_held"]], tmp_path,
+                     exclude=["slot_torque_ripple"], figures=False)
+    assert r["verdict"] == "unexplained", r["summary"]
+    assert all("slot_torque_ripple" not in c["effects"] for c in r["candidates"])
 
 
 def test_a_null_pair_has_no_significant_gap(recordings, tmp_path):

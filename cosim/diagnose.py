@@ -52,6 +52,9 @@ CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are nam
 SHORTLIST = 3
 FIT_STEPS = 4  # runs per fitted severity at most
 LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off
+# the least scatter a feature kind is given: 0.5 % of a kinematic channel's RMS, 1 mg of a
+# standstill mean (in its 10 mg units), 1 % of a band RMS or p2p
+MIN_SCATTER = {"rms": 0.005, "mean": 0.1}
 
 
 class DiagnoseError(ValueError):
@@ -226,17 +229,17 @@ class Residual:
 
 def whitening(floors: list[Residual]) -> np.ndarray:
     """1 / scatter^2 per feature: the scatter of a feature's kind (recording, channel,
-    measure; pooled over phases, bands and the kinematic channels) between runs that differ
-    only in their noise seed."""
+    measure; pooled over phases and bands) between runs that differ only in their noise
+    seed, at least MIN_SCATTER (two replicas may agree by chance on one feature)."""
     keys = floors[0].keys
     kinds: dict[tuple, list[int]] = {}
     for i, k in enumerate(keys):
-        kind = "kinematic" if k[2] == "ride" else k[1]
-        kinds.setdefault((k[0], kind, k[3].split("_")[0]), []).append(i)
+        kinds.setdefault((k[0], k[1], k[3].split("_")[0]), []).append(i)
     both = np.concatenate([f.values[None, :] for f in floors])
     scale = np.empty(len(keys))
-    for idx in kinds.values():
-        scale[idx] = max(float(np.sqrt(np.mean(both[:, idx] ** 2))), 0.01)
+    for kind, idx in kinds.items():
+        least = MIN_SCATTER.get(kind[2], 0.01)
+        scale[idx] = max(float(np.sqrt(np.mean(both[:, idx] ** 2))), least)
     return 1.0 / scale ** 2
 
 

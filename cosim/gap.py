@@ -8,6 +8,8 @@ per channel and per ride phase (each ride's own phases, matched by name):
 - `p2p` and `a95`: ln of the ratio of max and A95 peak-to-peak (thesis filter); weight 2 each;
 - `lsd`: log-spectral distance of the PSDs, sqrt(mean((ln(Pa/Pb) / 2)²)) over 0.5..100 Hz (an
   amplitude log-ratio, like the others); weight 4;
+- `mean`: the lateral (x, y) mean at standstill before the ride, the difference in units of
+  10 mg (a tilted sensor or car leans gravity into it); weight 2;
 - kinematic channels (position, velocity, motor_torque, where both rides have them): the RMS
   difference over the ride, low-passed at 2 Hz (the motion and the mean torque; the
   vibration is the spectral features'), after aligning the two in time (the lag maximising
@@ -30,7 +32,8 @@ from .analysis import AXES, filtered, kinematics
 from .recording import Ride
 from .ride import peak_to_peak
 
-WEIGHTS = {"band": 1.0, "p2p": 2.0, "a95": 2.0, "lsd": 4.0, "kinematic": 4.0}
+WEIGHTS = {"band": 1.0, "p2p": 2.0, "a95": 2.0, "lsd": 4.0, "kinematic": 4.0, "mean": 2.0}
+DC_SCALE = 0.0981  # m/s^2 (10 mg): the standstill mean's difference in these units
 KINEMATIC = ("position", "velocity", "motor_torque")
 KINEMATIC_HZ = 2.0  # the kinematic channels are compared below this frequency
 PHASES = ("jerk_in", "constant_acceleration", "jerk_out", "constant_speed", "deceleration")
@@ -143,6 +146,14 @@ def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
             lb = np.log(np.maximum(np.interp(grid, fb, psb), _PSD_FLOOR))
             put((axis, phase, "lsd"), math.sqrt(float(np.mean((0.5 * (la - lb)) ** 2))),
                 WEIGHTS["lsd"])
+    for axis in ("acc_x", "acc_y") if part in (None, "first") else ():
+        # the lateral mean at standstill before the ride: a tilt (sensor or car) as gravity
+        (a0, a1), (b0, b1) = ka["phases"].get("standstill_before", (0, 0)), \
+            kb["phases"].get("standstill_before", (0, 0))
+        ma, mb = (a.t >= a0) & (a.t < a1 - 0.1), (b.t >= b0) & (b.t < b1 - 0.1)
+        if ma.sum() >= 100 and mb.sum() >= 100:
+            put((axis, "standstill_before", "mean"), (float(np.mean(a[axis][ma])) - float(
+                np.mean(b[axis][mb]))) / DC_SCALE, WEIGHTS["mean"])
     for name in KINEMATIC if part is None else ():
         va = ka["velocity"] if name == "velocity" else (a[name] if a.has(name) else None)
         vb = kb["velocity"] if name == "velocity" else (b[name] if b.has(name) else None)

@@ -42,6 +42,8 @@ CASES = {
     "rail_misalignment": {"car.rail_scale_x": 1.6, "car.rail_scale_y": 1.2},
     "load_imbalance": {"car.load_offset_x": 0.3, "car.load_offset_y": 0.2},
     "counterweight_mass": {"constants.balance": 0.5},
+    # the recording's sidecar gives the profile and the reproduction runs it: this case
+    # shows that ("no significant gap"), not a profile the sidecar gets wrong
     "profile_mismatch": {"constants.speed": 0.9, "constants.acceleration": 0.6,
                          "constants.jerk": 0.8},
     "sensor_tilt": {"car.sensor_tilt_x": 0.02, "car.sensor_tilt_y": 0.015},

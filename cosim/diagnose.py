@@ -76,7 +76,7 @@ class Recording:
 @dataclass
 class Effect:
     name: str
-    params: dict[str, tuple[float, float, float]]  # spec parameter -> neutral, probe, ...
+    params: dict[str, tuple[float, float]]  # spec parameter -> (neutral, probe)
     lo: float  # the range of the severity a
     hi: float
     fixed: dict[str, float] = field(default_factory=dict)  # set with the effect, not fitted

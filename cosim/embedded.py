@@ -12,7 +12,7 @@ from pathlib import Path
 from .algorithm import Master
 from .execution import Execution
 from .fmu import Variable
-from .graph import Plan, view
+from .graph import Plan
 
 _TOL = 1e-9
 
@@ -49,9 +49,7 @@ class EmbeddedSystem:
 
     def _var(self, name: str) -> tuple[str, Variable]:
         """A `component.variable` of the spec as the spec sees it (its unit, its scale)."""
-        comp, _, var = name.partition(".")
-        spec = self.plan.spec.components[comp]
-        return comp, view(spec, var, self.plan.infos[comp].variables[spec.fmu_name(var)], [])
+        return name.partition(".")[0], self.plan.variable(name)
 
     def _input_of(self, name: str):
         comp, var = self._var(name)

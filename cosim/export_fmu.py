@@ -20,7 +20,7 @@ import yaml
 
 from . import __version__
 from .build import build
-from .graph import Plan, view
+from .graph import Plan
 
 
 class ExportError(ValueError):
@@ -104,14 +104,8 @@ def _choose(plan: Plan, inputs: list[str] | None, outputs: list[str] | None
 
 
 def _real(plan: Plan, name: str):
-    comp, _, var = name.partition(".")
-    spec = plan.spec.components.get(comp)
-    if spec is None or comp not in plan.infos:
-        return None
-    found = plan.infos[comp].variables.get(spec.fmu_name(var))
-    if found is None or found.type != "Real":
-        return None
-    return view(spec, var, found, [])
+    var = plan.variable(name)
+    return var if var is not None and var.type == "Real" else None
 
 
 _SCRIPT = '''"""{model}: the co-simulation {name} as one FMI 2.0 co-simulation FMU, made by

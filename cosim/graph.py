@@ -59,6 +59,15 @@ class Plan:
     notes: list[str] = field(default_factory=list)
     parameters: dict[str, dict[str, object]] = field(default_factory=dict)  # FMU names, numbers
 
+    def variable(self, name: str) -> Variable | None:
+        """A `component.variable` of the spec as the spec sees it (its unit, its scale
+        through the component's `variables:` mapping), or None."""
+        comp, _, var = name.partition(".")
+        spec = self.spec.components.get(comp)
+        found = self.infos[comp].variables.get(spec.fmu_name(var)) \
+            if spec is not None and comp in self.infos else None
+        return None if found is None else view(spec, var, found, [])
+
     def inputs_of(self, comp: str) -> list[Link]:
         return [link for link in self.links if link.dst == comp]
 

@@ -113,12 +113,17 @@ def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: 
     if code in (0, 3):
         return "ok" if code == 0 else "failed"
     died = f"signal {-code}" if code < 0 else f"exit code {code}"
-    record = {k: v[k] for k in ("id", "base", "case", "direction", "seed", "label")}
-    record.update(sets=v["sets"], params=v["params"], worker_pid=os.getpid(),
-                  status="failed", error=f"the variant's process died ({died})",
+    record = _record_head(v, os.getpid())
+    record.update(status="failed", error=f"the variant's process died ({died})",
                   worker_rss_mb=rss, finished_at=time.time())
     _write_atomic(Path(out) / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
     return "failed"
+
+
+def _record_head(v: dict, worker: int) -> dict:
+    """What every variant record starts with: the variant and the worker that ran it."""
+    return {**{k: v[k] for k in ("id", "base", "case", "direction", "seed", "label")},
+            "sets": v["sets"], "params": v["params"], "worker_pid": worker}
 
 
 _EXTRACTED: set[str] = set()
@@ -144,8 +149,7 @@ def _run_here(v: dict, base: str, out: str, measures: list[str], keep_series: bo
     from .run import simulate
 
     out_dir = Path(out)
-    record = {k: v[k] for k in ("id", "base", "case", "direction", "seed", "label")}
-    record.update({"sets": v["sets"], "params": v["params"], "worker_pid": worker})
+    record = _record_head(v, worker)
     t0 = time.perf_counter()
     try:
         with tempfile.TemporaryDirectory(prefix="cosim_variant_") as tmp:

@@ -272,6 +272,15 @@ def cmd_diagnose(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_gap_benchmark(args: argparse.Namespace) -> int:
+    from .gap_benchmark import TRUTH_DIR, gap_benchmark
+
+    gap_benchmark(Path(args.out), args.cases, args.seed, args.workers,
+                  Path(args.truth) if args.truth else TRUTH_DIR, args.only or None)
+    print(f"wrote {Path(args.out) / 'benchmark.json'} and benchmark.md")
+    return 0
+
+
 def cmd_import_ssp(args: argparse.Namespace) -> int:
     from .ssp_import import import_ssp
 
@@ -385,6 +394,18 @@ def parser() -> argparse.ArgumentParser:
                     help="leave an effect of the catalogue out")
     dg.add_argument("--no-figures", action="store_true")
     dg.set_defaults(fn=cmd_diagnose)
+    gb = sub.add_parser("gap-benchmark", help="the diagnosis scored on recordings of a truth "
+                                              "model whose effects are withheld")
+    gb.add_argument("--out", required=True, help="resumable: a rerun goes on where it stopped")
+    gb.add_argument("--cases", type=int, default=None, help="the first N cases (default all)")
+    gb.add_argument("--seed", type=int, default=None, help="default: a fresh one (kept in "
+                    "DIR for a resume)")
+    gb.add_argument("--workers", type=int, default=2)
+    gb.add_argument("--only", nargs="*", default=[], metavar="CASE",
+                    help="cases whose id starts with these")
+    gb.add_argument("--truth", default=None, help="the truth's folder (default "
+                    "benchmarks/truth)")
+    gb.set_defaults(fn=cmd_gap_benchmark)
     ip = sub.add_parser("import-ssp", help="an SSP 1.0 package read back into a spec")
     ip.add_argument("ssp")
     ip.add_argument("out", help="OUT.yaml (the FMUs go into OUT_fmus/)")

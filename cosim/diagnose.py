@@ -2,9 +2,10 @@
 how far adding it closes the gap, checked on recordings the fit did not see.
 
 1. Nominal: each recording is simulated as recorded (`gap_report.reproduction`) with three
-   noise seeds: the gap G, its floor, and each feature's scatter between seeds (pooled per
-   recording, channel and measure: `whitening`). J is the mean square of the features in
-   units of that scatter. The recording's own white noise beyond the model's at standstill
+   noise seeds, and twice more with the nominal parameters jittered within their tolerances
+   (the catalogue's `tolerances:`): the gap G, its floor, and each feature's scatter (the
+   seeds' pooled per recording, channel and measure; the tolerances' per feature:
+   `whitening`). J is the mean square of the features in units of that scatter. The recording's own white noise beyond the model's at standstill
    (its sensor) is added to every simulated ride. With no held-out recording, the fit uses
    the first part of each ride and the check the second (`gap.PARTS`), and it says so.
 2. Screening: each catalogue effect (status "in the FMUs", not excluded) is simulated once
@@ -38,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import AXES, kinematics
-from .effects import load_catalogue
+from .effects import load_catalogue, load_tolerances
 from .gap import Gap, gap, shrink
 from .gap_report import _align, _shift, along_shaft, reproduction
 from .recording import Ride, read_ride
@@ -51,7 +52,8 @@ MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap b
 CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
 SHORTLIST = 3
 FIT_STEPS = 4  # runs per fitted severity at most
-LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off
+LEFT_Z = 6.5
+REPLICAS = 2  # replicas per recording of each kind: other noise seeds; tolerances jittered  # a named cause leaves no held-out feature this many scatters off
 # the least scatter a feature kind is given: 0.5 % of a kinematic channel's RMS, 1 mg of a
 # standstill mean (in its 10 mg units), 1 % of a band RMS or p2p
 MIN_SCATTER = {"rms": 0.005, "mean": 0.1}
@@ -227,10 +229,12 @@ class Residual:
         return float(np.mean(white * self.values ** 2))
 
 
-def whitening(floors: list[Residual]) -> np.ndarray:
-    """1 / scatter^2 per feature: the scatter of a feature's kind (recording, channel,
-    measure; pooled over phases and bands) between runs that differ only in their noise
-    seed, at least MIN_SCATTER (two replicas may agree by chance on one feature)."""
+def whitening(floors: list[Residual], tolerance: list[Residual] | None = None) -> np.ndarray:
+    """1 / scatter^2 per feature. The noise part: the scatter of a feature's kind (recording,
+    channel, measure; pooled over phases and bands) between runs that differ only in their
+    noise seed, at least MIN_SCATTER (two replicas may agree by chance on one feature). The
+    tolerance part, per feature: its RMS change between the nominal run and runs with the
+    tolerances jittered (the same noise), added in quadrature."""
     keys = floors[0].keys
     kinds: dict[tuple, list[int]] = {}
     for i, k in enumerate(keys):
@@ -240,7 +244,22 @@ def whitening(floors: list[Residual]) -> np.ndarray:
     for kind, idx in kinds.items():
         least = MIN_SCATTER.get(kind[2], 0.01)
         scale[idx] = max(float(np.sqrt(np.mean(both[:, idx] ** 2))), least)
+    if tolerance:
+        tol = np.concatenate([f.values[None, :] for f in tolerance])
+        scale = np.sqrt(scale ** 2 + np.mean(tol ** 2, axis=0))
     return 1.0 / scale ** 2
+
+
+def _floor_of(noise: list[Residual], tol: list[Residual], white: np.ndarray
+              ) -> tuple[float, float]:
+    """J and G of a null recording: the noise replicas' and the tolerance replicas' parts,
+    added (J) and added in quadrature (G)."""
+    j = float(np.mean([f.chi(white) for f in noise]))
+    g2 = float(np.mean([f.total() ** 2 for f in noise]))
+    if tol:
+        j += float(np.mean([f.chi(white) for f in tol]))
+        g2 += float(np.mean([f.total() ** 2 for f in tol]))
+    return j, math.sqrt(g2)
 
 
 def residual(gaps: list[Gap], labels: list[str], keys: list[tuple] | None = None) -> Residual:
@@ -298,7 +317,8 @@ def load_recordings(spec: Path, paths: list[Path], sets: list[str], prefix: str
 class Diagnosis:
     def __init__(self, spec: Path, fits: list[Recording], holds: list[Recording], out: Path,
                  workers: int = 2, catalogue: dict | None = None,
-                 exclude: set[str] | None = None, seed: int | None = None):
+                 exclude: set[str] | None = None, seed: int | None = None,
+                 tolerances: dict[str, float] | None = None):
         self.spec_path, self.out = Path(spec), Path(out)
         self.spec = load_spec(spec)
         self.split = not holds
@@ -309,6 +329,7 @@ class Diagnosis:
         self.sims = Simulations(self.spec_path, self.out, workers)
         self.seed = int(self.spec.experiment.seed if seed is None else seed)
         self.catalogue = load_catalogue() if catalogue is None else catalogue
+        self.tolerances = load_tolerances() if tolerances is None else tolerances
         self.exclude = set(exclude or ())
         self.log: list[str] = []
 
@@ -336,12 +357,12 @@ class Diagnosis:
         if nominal is None or h_nominal is None:
             raise DiagnoseError("the nominal model does not run these rides")
         r0, h0 = self._res(fits, nominal), self._res(holds, h_nominal)
-        floors, h_floors = self._floor(fits, r0.keys), self._floor(holds, h0.keys)
-        self.white, self.h_white = whitening(floors), whitening(h_floors)
-        self.j_floor = float(np.mean([f.chi(self.white) for f in floors]))
-        self.h_j_floor = float(np.mean([f.chi(self.h_white) for f in h_floors]))
-        floor = float(np.mean([f.total() for f in floors]))
-        h_floor = float(np.mean([f.total() for f in h_floors]))
+        (floors, tol), (h_floors, h_tol) = self._floor(fits, r0.keys), self._floor(holds,
+                                                                                 h0.keys)
+        self.white, self.h_white = whitening(floors, tol), whitening(h_floors, h_tol)
+        # a null recording differs by noise and by tolerances: their parts add
+        self.j_floor, floor = _floor_of(floors, tol, self.white)
+        self.h_j_floor, h_floor = _floor_of(h_floors, h_tol, self.h_white)
         j0, h_j0 = r0.chi(self.white), h0.chi(self.h_white)
         z = np.sqrt(self.white) * np.abs(r0.values)
         result = {"fit": [r.label for r in fits], "held_out": [r.label for r in holds],
@@ -379,15 +400,38 @@ class Diagnosis:
     def _shrink_j(self, j0: float, j1: float, held: bool = False) -> float:
         return shrink(j0, j1, self.h_j_floor if held else self.j_floor)
 
-    def _floor(self, recs: list[Recording], keys: list[tuple]) -> list[Residual]:
-        """The features between the nominal run and two replicas with other noise seeds:
-        the floor, and each feature's replicate-seed scatter."""
+    def _floor(self, recs: list[Recording], keys: list[tuple]
+               ) -> tuple[list[Residual], list[Residual]]:
+        """The features between the nominal run and replicas: REPLICAS with other noise
+        seeds (the floor, each feature kind's noise scatter), REPLICAS with the tolerances
+        jittered and the nominal noise (each feature's tolerance scatter). A draw is the
+        same for every recording: one elevator."""
         b = self.sims.rides([(r, {}, self.seed) for r in recs])
-        out = []
-        for k in (1, 2):
-            a = self.sims.rides([(r, {}, self.seed + k) for r in recs])
-            out.append(residual([gap(x, y, r.part) for r, x, y in zip(recs, a, b)],
-                                [r.label for r in recs], keys))
+        noise, tol = [], []
+        for k in range(1, REPLICAS + 1):
+            for sets, seed, into in (({}, self.seed + k, noise),
+                                     (self._jitter(k), self.seed, tol)):
+                if into is tol and not sets:
+                    continue
+                a = self.sims.rides([(r, sets, seed) for r in recs])
+                into.append(residual([gap(x, y, r.part) for r, x, y in zip(recs, a, b)],
+                                     [r.label for r in recs], keys))
+        return noise, tol
+
+    def _jitter(self, k: int) -> dict[str, float]:
+        """Replica k's draw of the nominal parameters within their tolerances."""
+        rng = np.random.default_rng([self.seed, k, 0x701])
+        out = {}
+        for name, sd in sorted(self.tolerances.items()):
+            comp, param = name.split(".", 1)
+            where = self.spec.constants if comp == "constants" else \
+                self.spec.components[comp].parameters if comp in self.spec.components else {}
+            value = where.get(param)
+            if not isinstance(value, (int, float)) or isinstance(value, bool):
+                raise DiagnoseError(f"tolerances.{name}: the spec {self.spec_path.name} has no "
+                                    f"number there to jitter (valid: a constant or a "
+                                    f"component's numeric parameter)")
+            out[name] = float(value) * (1.0 + sd * rng.standard_normal())
         return out
 
     def _locate(self, rec: Recording) -> dict:

@@ -38,3 +38,13 @@ def load_catalogue(path: Path = CATALOGUE) -> dict[str, dict]:
     if problems:
         raise ValueError("\n".join(problems))
     return plain(effects)
+
+
+def load_tolerances(path: Path = CATALOGUE) -> dict[str, float]:
+    """The nominal model's parameter tolerances (relative, 1 sd) by spec parameter."""
+    data = plain(load_yaml(path)).get("tolerances") or {}
+    bad = [f"{path}: tolerances.{k}: {v!r} (valid: a number in (0, 0.5), a relative sd)"
+           for k, v in data.items() if not isinstance(v, (int, float)) or not 0 < v < 0.5]
+    if bad:
+        raise ValueError("\n".join(bad))
+    return {k: float(v) for k, v in data.items()}

@@ -8,6 +8,11 @@ per channel and per ride phase (each ride's own phases, matched by name):
 - `p2p` and `a95`: ln of the ratio of max and A95 peak-to-peak (thesis filter); weight 2 each;
 - `lsd`: log-spectral distance of the PSDs, sqrt(mean((ln(Pa/Pb) / 2)²)) over 0.5..100 Hz (an
   amplitude log-ratio, like the others); weight 4;
+- `travel`: ln of the ratio of band RMS over the distance travelled (the channel resampled
+  on the car's travel while it moves at 30 % of its top speed or more), in twelfth-octave
+  bands of 8 to 128 cycles per metre: what is locked to the travel (the sheave's orders,
+  1.87 cycles per metre each at 2:1 and r = 0.17 m; rails; rollers) keeps its line while the
+  speed changes, and two machine orders 10 % apart fall in different bands; weight 0.5;
 - `mean`: the lateral (x, y) mean at standstill before the ride, the difference in units of
   10 mg (a tilted sensor or car leans gravity into it); weight 2;
 - kinematic channels (position, velocity, motor_torque, where both rides have them): the RMS
@@ -32,13 +37,17 @@ from .analysis import AXES, filtered, kinematics
 from .recording import Ride
 from .ride import peak_to_peak
 
-WEIGHTS = {"band": 1.0, "p2p": 2.0, "a95": 2.0, "lsd": 4.0, "kinematic": 4.0, "mean": 2.0}
+WEIGHTS = {"band": 1.0, "p2p": 2.0, "a95": 2.0, "lsd": 4.0, "kinematic": 4.0, "mean": 2.0,
+           "travel": 0.5}
 DC_SCALE = 0.0981  # m/s^2 (10 mg): the standstill mean's difference in these units
 KINEMATIC = ("position", "velocity", "motor_torque")
 KINEMATIC_HZ = 2.0  # the kinematic channels are compared below this frequency
 PHASES = ("jerk_in", "constant_acceleration", "jerk_out", "constant_speed", "deceleration")
 _RMS_FLOOR, _PSD_FLOOR = 1e-5, 1e-12
 MIN_SPECTRAL_S = 2.0  # phases shorter than this give p2p features only
+TRAVEL_SPEED = 0.3  # travel spectra: while the car moves at this share of its top speed
+TRAVEL_STEP = 1e-3  # m, their resampling step
+TRAVEL_CENTRES = 2.0 ** (np.arange(36, 12 * 7 + 1) / 12.0)  # 8 .. 128 cycles per metre
 
 
 def third_octave_centres(lo: float = 0.5, hi: float = 100.0) -> np.ndarray:
@@ -69,8 +78,9 @@ def _psd(x: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
     return welch(x - np.mean(x), fs=fs, nperseg=nper)
 
 
-def _band_rms(f: np.ndarray, p: np.ndarray, centre: float) -> float:
-    lo, hi = centre * 2 ** (-1 / 6), centre * 2 ** (1 / 6)
+def _band_rms(f: np.ndarray, p: np.ndarray, centre: float, half: int = 6) -> float:
+    """RMS in the band centre * 2^(+-1/half) (6: a third octave)."""
+    lo, hi = centre * 2 ** (-1 / half), centre * 2 ** (1 / half)
     m = (f >= lo) & (f < hi)
     if m.sum() == 0:  # a band narrower than the resolution: the bin at its centre
         return math.sqrt(max(np.interp(centre, f, p) * (hi - lo), 0.0))
@@ -146,6 +156,10 @@ def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
             lb = np.log(np.maximum(np.interp(grid, fb, psb), _PSD_FLOOR))
             put((axis, phase, "lsd"), math.sqrt(float(np.mean((0.5 * (la - lb)) ** 2))),
                 WEIGHTS["lsd"])
+    for axis in AXES:  # content locked to the travel (sheave orders, rails, rollers)
+        band = _travel_bands(a, b, ka, kb, axis)
+        for c, value in band.items():
+            put((axis, "moving", f"travel_{c:.3g}/m"), value, WEIGHTS["travel"])
     for axis in ("acc_x", "acc_y") if part in (None, "first") else ():
         # the lateral mean at standstill before the ride: a tilt (sensor or car) as gravity
         (a0, a1), (b0, b1) = ka["phases"].get("standstill_before", (0, 0)), \
@@ -164,6 +178,43 @@ def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
     num = sum(weights[k] * v * v for k, v in feats.items())
     den = sum(weights.values())
     return Gap(math.sqrt(num / den) if den else 0.0, feats, weights, dropped)
+
+
+def _travel_psd(ride: Ride, kin: dict, axis: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """The PSD of a channel over the distance travelled (cycles per metre), while the car
+    moves at TRAVEL_SPEED of its top speed or more, within the phases in kin."""
+    v = np.abs(kin["velocity"])
+    if not kin["phases"] or v.max() <= 0:
+        return None
+    t0 = min(p[0] for p in kin["phases"].values())
+    t1 = max(p[1] for p in kin["phases"].values())
+    moving = (v >= TRAVEL_SPEED * v.max()) & (ride.t >= t0) & (ride.t <= t1)
+    idx = np.flatnonzero(moving)
+    if len(idx) < 64:
+        return None
+    lo, hi = idx[0], idx[-1] + 1
+    s = np.concatenate(([0.0], np.cumsum(0.5 * (v[lo + 1:hi] + v[lo:hi - 1]) *
+                                          np.diff(ride.t[lo:hi]))))
+    grid = np.arange(0.0, s[-1], TRAVEL_STEP)
+    if len(grid) < 256:
+        return None
+    y = np.interp(grid, s, filtered(ride, axis, "thesis")[lo:hi])
+    return welch(y - y.mean(), fs=1.0 / TRAVEL_STEP, nperseg=min(len(y), 2048))
+
+
+def _travel_bands(a: Ride, b: Ride, ka: dict, kb: dict, axis: str) -> dict[float, float]:
+    """ln of the band RMS ratio of a and b in twelfth-octave bands of cycles per metre."""
+    pa, pb = _travel_psd(a, ka, axis), _travel_psd(b, kb, axis)
+    if pa is None or pb is None:
+        return {}
+    out = {}
+    for c in TRAVEL_CENTRES:
+        if c * (2 ** (1 / 24) - 2 ** (-1 / 24)) < pa[0][1]:  # a bin wide at least
+            continue
+        ra = max(_band_rms(pa[0], pa[1], c, 24), _RMS_FLOOR)
+        rb = max(_band_rms(pb[0], pb[1], c, 24), _RMS_FLOOR)
+        out[float(c)] = math.log(ra / rb)
+    return out
 
 
 def _aligned_difference(a, b, ka, kb, va, vb) -> float:

@@ -17,21 +17,30 @@ import numpy as np
 import yaml
 
 from .recording import OUR_COLUMNS, G
-from .results import read_results
+from .results import Results, read_results
 
 # the recording's channels, from the same map the reader uses for our results files
 CHANNELS = {ours: col for col, ours in OUR_COLUMNS.items()
             if ours in ("acc_x", "acc_y", "acc_z", "position", "velocity", "motor_torque")}
 
 
-def write_recording(results_csv: Path, out: Path, *, rate: float = 1000.0,
+def write_recording(results_csv: Path | Results, out: Path, *, rate: float = 1000.0,
                     gravity_included: bool = False, noise_psd: float = 0.0,
-                    quantum: float = 0.0, seed: int = 0, spec=None) -> Path:
-    """Write OUT.csv and OUT.yaml from a results file; returns the CSV's path."""
-    res = read_results(results_csv)
+                    quantum: float = 0.0, seed: int = 0, spec=None,
+                    clock_offset: float = 0.0) -> Path:
+    """Write OUT.csv and OUT.yaml from a results file (or results read already); returns
+    the CSV's path. clock_offset (s, >= 0): the recorder's clock ran that far ahead."""
+    if isinstance(results_csv, Results):
+        res, source = results_csv, str(results_csv.meta.get("spec", "results in memory"))
+    else:
+        res = read_results(results_csv)
+        source = f"the run of {res.meta.get('spec')} ({Path(results_csv).name})"
+    if clock_offset < 0:
+        raise ValueError(f"clock_offset {clock_offset:g} s: valid is >= 0 (a recording "
+                         "starts at time 0 or later)")
     missing = [c for c in ("car.acc_x", "car.acc_y", "car.acc_z") if c not in res.columns]
     if missing:
-        raise ValueError(f"{results_csv}: a recording needs {', '.join(missing)} recorded")
+        raise ValueError(f"{source}: a recording needs {', '.join(missing)} recorded")
     rows = np.isfinite(res["car.acc_z"])
     t_src = res.time[rows]
     step = float(np.median(np.diff(t_src)))
@@ -40,7 +49,7 @@ def write_recording(results_csv: Path, out: Path, *, rate: float = 1000.0,
     t = np.arange(t_src[0], t_src[-1] + 1e-12, 1.0 / rate)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5E45]))
     sigma = math.sqrt(noise_psd * rate / 2.0) if noise_psd > 0 else 0.0
-    data = {"time": t}
+    data = {"time": t + clock_offset}
     for name, col in CHANNELS.items():
         if col not in res.columns:
             continue
@@ -62,16 +71,16 @@ def write_recording(results_csv: Path, out: Path, *, rate: float = 1000.0,
     block = np.column_stack([data[h] for h in header])
     tmp = out.with_name(f".{out.name}.tmp")
     with open(tmp, "w", encoding="utf-8") as f:
-        f.write(f"# simulated recording from {Path(results_csv).name}\n")
+        f.write(f"# simulated recording from {source}\n")
         f.write(",".join(header) + "\n")
         for row in block.tolist():
             f.write(",".join(repr(x) for x in row) + "\n")
     tmp.replace(out)
-    _sidecar(res, out, rate, gravity_included, noise_psd, quantum, seed, spec)
+    _sidecar(res, out, rate, gravity_included, noise_psd, quantum, seed, spec, source)
     return out
 
 
-def _sidecar(res, out: Path, rate, gravity, noise_psd, quantum, seed, spec) -> None:
+def _sidecar(res, out: Path, rate, gravity, noise_psd, quantum, seed, spec, source) -> None:
     pos = res["car.position"][np.isfinite(res["car.position"])] if "car.position" in \
         res.columns else np.array([0.0, 0.0])
     moved = pos[-1] - pos[0]
@@ -82,7 +91,7 @@ def _sidecar(res, out: Path, rate, gravity, noise_psd, quantum, seed, spec) -> N
                              "noise_psd_m2_s4_hz": noise_psd, "quantum_m_s2": quantum,
                              "noise_seed": seed},
                   "units": {}, "columns": {},
-                  "notes": f"simulated at {rate:g} Hz from the run of {res.meta.get('spec')}"}
+                  "notes": f"simulated at {rate:g} Hz from {source}"}
     if spec is not None and "controller" in spec.components:
         p = spec.components["controller"].parameters
         floors = [float(x) for x in str(p.get("landings", "")).split()]

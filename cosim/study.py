@@ -34,6 +34,7 @@ BANDS = ((0.5, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 10.0), (10.0, 20.0), (20.0, 4
          (40.0, 80.0), (80.0, 160.0))
 SERIES = ("car.acc_x", "car.acc_y", "car.acc_z", "car.position", "car.velocity")
 RECORD = [(list(SERIES), 0.001), (["drive.torque"], 0.01)]  # what the measures need
+KEPT = SERIES + ("drive.torque",)  # the series kept (keep_series): a recording's channels
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -161,7 +162,7 @@ def _run_here(v: dict, base: str, out: str, measures: list[str], keep_series: bo
                 import pandas as pd
 
                 res = read_results(csv)
-                frame = pd.DataFrame({"time": res.time, **{c: res[c] for c in SERIES
+                frame = pd.DataFrame({"time": res.time, **{c: res[c] for c in KEPT
                                                            if c in res.columns}})
                 dest = out_dir / "series" / f"{v['id']}.parquet"
                 tmp_pq = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")

@@ -6,6 +6,17 @@
 # parameters: spec parameter (component.parameter or constants.name) -> unit, neutral value,
 # bounds. signature: where it shows. observability: what makes it visible; confusable: what
 # else looks like it, and what tells them apart.
+# tolerances: what the nominal model cannot know better (1 sd, relative), with its reason:
+# the diagnosis jitters them in its replicate runs, so a gap they explain is no gap.
+tolerances:
+  constants.body_mass: 0.02       # car body and door weighed at delivery, not as fitted
+  constants.sling_mass: 0.02
+  constants.cwt_mass: 0.01        # filled to balance, weighed by the installer
+  constants.sheave_inertia: 0.1   # rotor and sheave: a datasheet figure; ropes turn with it
+  constants.rope_EA: 0.03         # rope modulus: a catalogue range
+  car.pad_stiffness: 0.05         # rubber isolation pads
+  car.shoe_kx: 0.05               # roller guide shoes' springs
+  car.shoe_ky: 0.05
 effects:
   rail_misalignment:
     what: The guide rails are straighter or more crooked than the profile modelled, per axis.

@@ -89,7 +89,7 @@ def test_a_null_pair_has_no_significant_gap(recordings, tmp_path):
     r = run_diagnose(E1, [recordings["null"]], [recordings["null_held"]], tmp_path,
                      figures=False)
     assert r["verdict"] == "no significant gap" and r["causes"] == []
-    assert r["simulations"] == 6
+    assert r["simulations"] == 10  # 3 noise seeds and 2 tolerance draws, 2 rides
     # without a held-out recording: the two parts of the one ride, and it says so
     r = run_diagnose(E1, [recordings["null"]], [], tmp_path / "split", figures=False)
     assert r["split"] and "no held-out recording" in r["summary"]

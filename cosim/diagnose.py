@@ -5,18 +5,20 @@ how far adding it closes the gap, checked on recordings the fit did not see.
    noise seeds, and twice more with the nominal parameters jittered within their tolerances
    (the catalogue's `tolerances:`): the gap G, its floor, and each feature's scatter (the
    seeds' pooled per recording, channel and measure; the tolerances' per feature:
-   `whitening`). J is the mean square of the features in units of that scatter. The recording's own white noise beyond the model's at standstill
-   (its sensor) is added to every simulated ride. With no held-out recording, the fit uses
+   `whitening`). J is the mean square of the features in units of that scatter. The
+   recording's own white noise beyond the model's at standstill (its sensor) is added to
+   every simulated ride. With no held-out recording, the fit uses
    the first part of each ride and the check the second (`gap.PARTS`), and it says so.
 2. Screening: each catalogue effect (status "in the FMUs", not excluded) is simulated once
    at a probe severity (a quarter of the way from its neutral value to its upper bound; a
    rail step at the height where the lateral gap is largest), with the nominal run's noise
    (common random numbers). Its change of the features d is a finite-difference
    sensitivity; the best scaling of d against the residual r0 predicts the shrink of J.
-3. Fit: for the shortlist, the severity along the probe direction theta(a) = neutral +
-   a (probe - neutral), within the bounds, by parabolic steps on J (the nominal and probe
-   runs are the first points); its sd from the features' slope in a and their scatter,
-   inflated by the excess J the fit leaves.
+3. Fit: for the shortlist, the severity a of each parameter, theta = neutral + a (probe -
+   neutral), within the bounds: one parameter by parabolic steps on J (the nominal and
+   probe runs are the first points), several by bounded least squares on the features'
+   Jacobian (a probe per parameter), updated by each run; sd from the features' slopes
+   and their scatter, inflated by the excess J the fit leaves.
 4. Two effects: the effect that best explains what the best one leaves (greedy forward),
    fitted on top of it.
 5. Held out: every fitted candidate is run on the held-out recordings; a cause is named only
@@ -37,6 +39,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import lsq_linear
 
 from .analysis import AXES, kinematics
 from .effects import load_catalogue, load_tolerances
@@ -52,8 +55,8 @@ MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap b
 CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
 SHORTLIST = 3
 FIT_STEPS = 4  # runs per fitted severity at most
-LEFT_Z = 6.5
-REPLICAS = 2  # replicas per recording of each kind: other noise seeds; tolerances jittered  # a named cause leaves no held-out feature this many scatters off
+LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off
+REPLICAS = 2  # replicas per recording of each kind: other noise seeds; tolerances jittered
 # the least scatter a feature kind is given: 0.5 % of a kinematic channel's RMS, 1 mg of a
 # standstill mean (in its 10 mg units), 1 % of a band RMS or p2p
 MIN_SCATTER = {"rms": 0.005, "mean": 0.1}
@@ -83,9 +86,15 @@ class Effect:
     hi: float
     fixed: dict[str, float] = field(default_factory=dict)  # set with the effect, not fitted
     confusable: tuple[str, ...] = ()
+    bounds: dict[str, tuple[float, float]] = field(default_factory=dict)  # each one's a range
 
     def sets(self, a: float) -> dict[str, float]:
         return {**self.fixed, **{p: n + a * (q - n) for p, (n, q) in self.params.items()}}
+
+    def sets_each(self, a: dict[str, float]) -> dict[str, float]:
+        """Each parameter at its own a (those not given at neutral)."""
+        return {**self.fixed, **{p: n + a.get(p, 0.0) * (q - n)
+                                 for p, (n, q) in self.params.items()}}
 
 
 def _run_one(job: tuple) -> str:
@@ -201,12 +210,11 @@ def effects_from(catalogue: dict, spec, exclude: set[str], located: dict) -> lis
         else:
             if not params:
                 continue
-            a_lo, a_hi = -math.inf, math.inf
-            for n, q, lo, hi in params.values():
-                ends = sorted(((lo - n) / (q - n), (hi - n) / (q - n)))
-                a_lo, a_hi = max(a_lo, ends[0]), min(a_hi, ends[1])
+            each = {k: tuple(sorted(((lo - n) / (q - n), (hi - n) / (q - n))))
+                    for k, (n, q, lo, hi) in params.items()}
+            a_lo, a_hi = max(b[0] for b in each.values()), min(b[1] for b in each.values())
             out.append(Effect(name, {k: (v[0], v[1]) for k, v in params.items()}, a_lo, a_hi,
-                              fixed, tuple(e.get("confusable") or ())))
+                              fixed, tuple(e.get("confusable") or ()), each))
     return out
 
 
@@ -262,7 +270,8 @@ def _floor_of(noise: list[Residual], tol: list[Residual], white: np.ndarray
     return j, math.sqrt(g2)
 
 
-def residual(gaps: list[Gap], labels: list[str], keys: list[tuple] | None = None) -> Residual:
+def residual(gaps: list[Gap], labels: list[str], keys: list[tuple] | None = None,
+             fill: np.ndarray | None = None) -> Residual:
     vals, ws, ks = [], [], []
     for g, lab in zip(gaps, labels):
         for k, v in g.features.items():
@@ -270,13 +279,16 @@ def residual(gaps: list[Gap], labels: list[str], keys: list[tuple] | None = None
             vals.append(v)
             ws.append(g.weights[k])
     r = Residual(ks, np.array(vals), np.array(ws))
-    return r if keys is None else _on(r, keys)
+    return r if keys is None else _on(r, keys, fill)
 
 
-def _on(r: Residual, keys: list[tuple]) -> Residual:
-    """The residual on another's keys (a feature one run lacks counts as 0: no change)."""
+def _on(r: Residual, keys: list[tuple], fill: np.ndarray | None = None) -> Residual:
+    """The residual on another's keys; a feature this run lacks takes its value in `fill`
+    (the reference's: a run that loses a feature does not explain it), else 0."""
     index = {k: i for i, k in enumerate(r.keys)}
-    vals = np.array([r.values[index[k]] if k in index else 0.0 for k in keys])
+    vals = np.array([r.values[index[k]] if k in index else (0.0 if fill is None else
+                                                             fill[j])
+                     for j, k in enumerate(keys)])
     ws = np.array([r.weights[index[k]] if k in index else 0.0 for k in keys])
     return Residual(list(keys), vals, ws)
 
@@ -332,6 +344,7 @@ class Diagnosis:
         self.tolerances = load_tolerances() if tolerances is None else tolerances
         self.exclude = set(exclude or ())
         self.log: list[str] = []
+        self._ref: dict[tuple, Residual] = {}  # the nominal residuals by recordings
 
     # -- gaps of a setting over a set of recordings --------------------------------------------
     def _gaps(self, recs: list[Recording], sets_list: list[dict], seed: int
@@ -346,7 +359,13 @@ class Diagnosis:
         return out
 
     def _res(self, recs, gaps, keys=None) -> Residual:
-        return residual(gaps, [r.label for r in recs], keys)
+        """The residual of a run; on the nominal's keys, a feature it lacks at the nominal's
+        value."""
+        ref = None
+        if keys is not None:
+            ref = self._ref.get(tuple(r.label for r in recs))
+        return residual(gaps, [r.label for r in recs], keys,
+                        None if ref is None else ref.values)
 
     def run(self) -> dict:
         fits, holds, seed = self.fits, self.holds, self.seed
@@ -357,6 +376,7 @@ class Diagnosis:
         if nominal is None or h_nominal is None:
             raise DiagnoseError("the nominal model does not run these rides")
         r0, h0 = self._res(fits, nominal), self._res(holds, h_nominal)
+        self._ref = {tuple(r.label for r in fits): r0, tuple(r.label for r in holds): h0}
         (floors, tol), (h_floors, h_tol) = self._floor(fits, r0.keys), self._floor(holds,
                                                                                  h0.keys)
         self.white, self.h_white = whitening(floors, tol), whitening(h_floors, h_tol)
@@ -469,7 +489,10 @@ class Diagnosis:
     def _fit(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
              ) -> Candidate | None:
         """The severity a of e (on top of `base`) minimising J on the fitting recordings:
-        parabolic steps through the points known (a = 0: the base run, a = 1: the probe)."""
+        parabolic steps through the points known (a = 0: the base run, a = 1: the probe).
+        An effect of several parameters: each its own a (`_fit_each`)."""
+        if len(e.params) > 1:
+            return self._fit_each(e, screen, r0, base, seed)
         white = self.white
         pts: dict[float, Residual] = {0.0: r0}
         if not base:
@@ -496,6 +519,61 @@ class Diagnosis:
         sets = {**{k: v for k, v in base.items() if k != "__effects__"}, **e.sets(best)}
         return Candidate((*earlier, e.name), sets, {e.name: best}, sd, pts[best].total(),
                          fit_j=pts[best].chi(white))
+
+    def _fit_each(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
+                  ) -> Candidate | None:
+        """Every parameter of e its own severity: the features' Jacobian from one probe per
+        parameter (the last one, on the nominal, from the screening's all-at-once probe
+        less the others), bounded least squares on the whitened features, then steps with
+        the Jacobian updated by each run (Broyden); sd from the Jacobian and the scatter,
+        inflated by the excess J. A parameter that moves no feature stays neutral."""
+        white, names = self.white, list(e.params)
+        unit = [{p: 1.0} for p in (names if base else names[:-1])]
+        runs = self._gaps(self.fits, [{**base, **e.sets_each(u)} for u in unit], seed)
+        if any(g is None for g in runs):
+            return None
+        cols = [self._res(self.fits, g, r0.keys).values - r0.values for g in runs]
+        if not base:
+            cols.append(screen["d"] - np.sum(cols, axis=0))
+        jac = np.column_stack(cols)
+        live = np.flatnonzero(np.sum(white[:, None] * jac ** 2, axis=0) > 1e-9 * max(
+            1.0, float(np.sum(white * r0.values ** 2))))
+        if not len(live):
+            return None
+        names, jac = [names[i] for i in live], jac[:, live]
+        lo = np.array([e.bounds[p][0] for p in names])
+        hi = np.array([e.bounds[p][1] for p in names])
+        sw = np.sqrt(white)
+        pts = [(np.zeros(len(names)), r0)]
+        best = 0
+        for _ in range(FIT_STEPS):
+            a0, rb = pts[best]
+            step = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(lo - a0, hi - a0))
+            a = np.clip(a0 + step.x, lo, hi)
+            if any(np.allclose(a, p, atol=1e-3) for p, _ in pts):
+                break
+            g = self._gaps(self.fits, [{**base, **e.sets_each(dict(zip(names, a)))}], seed)[0]
+            if g is None:
+                break
+            r = self._res(self.fits, g, r0.keys)
+            da, dr = a - a0, r.values - rb.values - jac @ (a - a0)
+            jac = jac + np.outer(dr, da) / float(da @ da)
+            pts.append((a, r))
+            if r.chi(white) < pts[best][1].chi(white):
+                best = len(pts) - 1
+        if best == 0:
+            return None
+        a, r = pts[best]
+        info = (sw[:, None] * jac).T @ (sw[:, None] * jac)
+        excess = max(1.0, r.chi(white) / self.j_floor)
+        cov = np.linalg.pinv(info) * excess
+        sd = {p: abs(e.params[p][1] - e.params[p][0]) * math.sqrt(max(cov[i, i], 0.0))
+              for i, p in enumerate(names)}
+        earlier = tuple(base.get("__effects__", ()))
+        sets = {**{k: v for k, v in base.items() if k != "__effects__"},
+                **e.sets_each(dict(zip(names, a)))}
+        return Candidate((*earlier, e.name), sets, {e.name: float(np.mean(a))}, sd, r.total(),
+                         fit_j=r.chi(white))
 
     def _second(self, best: Candidate, ranking: list, r0: Residual, seed: int
                 ) -> Candidate | None:

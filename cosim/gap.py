@@ -9,7 +9,7 @@ per channel and per ride phase (each ride's own phases, matched by name):
 - `lsd`: log-spectral distance of the PSDs, sqrt(mean((ln(Pa/Pb) / 2)²)) over 0.5..100 Hz (an
   amplitude log-ratio, like the others); weight 4;
 - `travel`: ln of the ratio of band RMS over the distance travelled (the channel resampled
-  on the car's travel while it moves at 30 % of its top speed or more), in twelfth-octave
+  on the car's travel while it moves at 15 % of its top speed or more), in twelfth-octave
   bands of 8 to 128 cycles per metre: what is locked to the travel (the sheave's orders,
   1.87 cycles per metre each at 2:1 and r = 0.17 m; rails; rollers) keeps its line while the
   speed changes, and two machine orders 10 % apart fall in different bands; weight 0.5;
@@ -45,8 +45,8 @@ KINEMATIC_HZ = 2.0  # the kinematic channels are compared below this frequency
 PHASES = ("jerk_in", "constant_acceleration", "jerk_out", "constant_speed", "deceleration")
 _RMS_FLOOR, _PSD_FLOOR = 1e-5, 1e-12
 MIN_SPECTRAL_S = 2.0  # phases shorter than this give p2p features only
-TRAVEL_SPEED = 0.3  # travel spectra: while the car moves at this share of its top speed
-TRAVEL_STEP = 1e-3  # m, their resampling step
+TRAVEL_SPEED = 0.15  # travel spectra: while the car moves at this share of its top speed
+TRAVEL_STEP = 5e-4  # m, their resampling step (at 0.15 m/s: 300 samples a second)
 TRAVEL_CENTRES = 2.0 ** (np.arange(36, 12 * 7 + 1) / 12.0)  # 8 .. 128 cycles per metre
 
 
@@ -199,7 +199,7 @@ def _travel_psd(ride: Ride, kin: dict, axis: str) -> tuple[np.ndarray, np.ndarra
     if len(grid) < 256:
         return None
     y = np.interp(grid, s, filtered(ride, axis, "thesis")[lo:hi])
-    return welch(y - y.mean(), fs=1.0 / TRAVEL_STEP, nperseg=min(len(y), 2048))
+    return welch(y - y.mean(), fs=1.0 / TRAVEL_STEP, nperseg=min(len(y), 4096))
 
 
 def _travel_bands(a: Ride, b: Ride, ka: dict, kb: dict, axis: str) -> dict[float, float]:

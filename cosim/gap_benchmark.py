@@ -69,7 +69,7 @@ def load_book(truth_dir: Path = TRUTH_DIR) -> dict:
     for key in ("elevators", "effects", "outside", "nuisance"):
         if not isinstance(book.get(key), dict):
             problems.append(f"{path}: {key}: expected a mapping")
-    for name, e in (book.get("effects") or {}).items():
+    for name in book.get("effects") or {}:
         if name not in catalogue:
             problems.append(f"{path}: effects.{name}: not in the catalogue (valid: "
                             f"{', '.join(sorted(catalogue))})")

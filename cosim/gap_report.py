@@ -87,9 +87,13 @@ def reproduction(spec_path: Path, ride: Ride, sets: list[str]) -> tuple[list[str
 
 
 def _align(measured: Ride, simulated: Ride) -> float:
-    """The clock offset (s) to add to the simulation's time to match the recording."""
-    ka, kb = kinematics(measured), kinematics(simulated)
-    return ka["figures"]["start_s"] - kb["figures"]["start_s"]
+    """The clock offset (s) to add to the simulation's time to match the recording: the
+    moments the car passes 5 % of its top speed (a creep of a few mm/s as the brake opens
+    would move the start of motion by tenths of a second)."""
+    def going(ride: Ride) -> float:
+        v = np.abs(kinematics(ride)["velocity"])
+        return float(ride.t[int(np.argmax(v > 0.05 * v.max()))]) if v.max() > 0 else 0.0
+    return going(measured) - going(simulated)
 
 
 def _shift(ride: Ride, offset: float) -> Ride:

@@ -20,9 +20,9 @@ effects:
     severity: [12.0, 25.0]
     truth: {drive.cogging: "= s"}
     catalogue: {drive.ripple_slot: "= s"}
-  supply_torque_ripple:         # a current-sensor offset: 1.5 p psi sqrt(4/3) = 38.1 N.m/A
-    severity: [12.0, 25.0]
-    truth: {drive.sensor_offset_a: "= s / 38.1"}
+  supply_torque_ripple:         # a current-sensor offset: 1.5 p psi sqrt(4/3) = 38.1 N.m/A,
+    severity: [12.0, 25.0]      # of which the current loop lets 97 % through at 37 Hz
+    truth: {drive.sensor_offset_a: "= s / 37.0"}    # (0.5 A: 18.5 N.m, truth_drive alone)
     catalogue: {drive.ripple_supply: "= s"}
   sheave_eccentricity:          # the groove centre off the axis
     severity: [4.0e-4, 8.0e-4]

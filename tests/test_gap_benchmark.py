@@ -1,0 +1,76 @@
+"""`cosim gap-benchmark`: three fixed cases of the withheld-truth benchmark (a cogging torque
+in the truth's drive, a null case, a motor-bearing defect outside the catalogue) and their
+verdicts; the resume; and the cases the benchmark draws. The truth rides come from the truth
+FMUs under benchmarks/truth/ (another model of the elevator), diagnosed with our nominal
+spec."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict
+
+import pytest
+
+from cosim.gap_benchmark import (BenchmarkError, gap_benchmark, load_book, make_cases,
+                                 truth_specs)
+
+SEED = 20261214
+FIXED = ["00_effect_slot_torque_ripple_E1", "11_null_none_E1", "12_outside_bearing_defect_E1"]
+
+
+@pytest.fixture(scope="module")
+def bench(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    summary = gap_benchmark(out, seed=SEED, only=FIXED, workers=2, log=lambda m: None)
+    return out, summary
+
+
+def test_three_fixed_cases_get_their_verdicts(bench):
+    out, s = bench
+    rows = {r["case"]: r for r in s["cases"]}
+    assert set(rows) == set(FIXED)
+    slot = rows[FIXED[0]]
+    assert slot["named"] == ["slot_torque_ripple"] and slot["top1"], slot["verdict"]
+    fitted, sd, true = slot["fitted"]["drive.ripple_slot"]
+    # the truth's cogging has a second harmonic (15 %) and passes through another machine
+    # model: the fit lands within 2 sd of it (the sd is inflated by what the fit leaves)
+    assert abs(fitted - true) <= 2 * sd, (fitted, sd, true)
+    assert slot["held_shrink"] >= 0.5
+    assert rows[FIXED[1]]["verdict"] == "no significant gap"
+    outside = rows[FIXED[2]]
+    assert outside["verdict"] == "unexplained" and outside["localised"], outside
+    assert s["false_attributions"] == {"null": 0, "outside": 0, "leave_one_out": 0}
+    text = (out / "benchmark.md").read_text()
+    assert FIXED[0] in text and "top1" in text
+    assert (out / "specs" / "E1.yaml").read_text().count("benchmarks/truth/truth_") == 3
+
+
+def test_a_rerun_resumes_and_keeps_its_seed(bench):
+    out, s = bench
+    t0 = time.perf_counter()
+    again = gap_benchmark(out, only=FIXED, log=lambda m: None)  # the seed kept in DIR
+    assert time.perf_counter() - t0 < 30
+    assert again["cases"] == s["cases"] and again["seed"] == SEED
+    with pytest.raises(BenchmarkError, match=f"seed {SEED}"):
+        gap_benchmark(out, seed=SEED + 1, only=FIXED, log=lambda m: None)
+    with pytest.raises(BenchmarkError, match="no such case"):
+        gap_benchmark(out, only=["99_nothing"], log=lambda m: None)
+
+
+def test_the_cases_cover_every_effect_twice_and_follow_their_seed(tmp_path):
+    book = load_book()
+    specs = truth_specs(book, tmp_path)
+    a, b, c = (make_cases(book, specs, seed) for seed in (1, 1, 2))
+    assert [asdict(x) for x in a] == [asdict(x) for x in b] != [asdict(x) for x in c]
+    assert len(a) >= 30
+    assert {x.kind for x in a} == {"effect", "pair", "null", "outside", "leave_one_out"}
+    for name in book["effects"]:
+        assert sum(name in x.effects for x in a if x.kind in ("effect", "pair")) >= 2, name
+    supply = next(x for x in a if x.effects == ["supply_torque_ripple"])
+    assert supply.truth_sets["drive.sensor_offset_a"] * 37.0 == pytest.approx(
+        supply.equivalent["drive.ripple_supply"])
+    for x in a:  # nuisance: the truth's masses jittered, a load, noise, clock offsets
+        assert "constants.body_mass" in x.truth_sets and 0 <= x.load <= 300
+        assert 0.5e-6 <= x.noise_psd <= 2e-6 and all(0 <= o <= 0.3 for o in x.clock_offsets)
+    with pytest.raises(BenchmarkError, match="effects.yaml"):
+        load_book(tmp_path)

@@ -57,9 +57,11 @@ SHORTLIST = 3
 FIT_STEPS = 4  # runs per fitted severity at most
 LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off
 REPLICAS = 2  # replicas per recording of each kind: other noise seeds; tolerances jittered
-# the least scatter a feature kind is given: 0.5 % of a kinematic channel's RMS, 1 mg of a
+# the least scatter a feature kind is given: 0.5 % of a kinematic channel's RMS, but 8 % of
+# the motor torque's (friction and losses the model lacks, the drive's torque estimate: a
+# few % of the peak torque, and a ride's RMS torque is a fraction of it), 1 mg of a
 # standstill mean (in its 10 mg units), 1 % of a band RMS or p2p
-MIN_SCATTER = {"rms": 0.005, "mean": 0.1}
+MIN_SCATTER = {"rms": 0.005, "mean": 0.1, "motor_torque": 0.08}
 
 
 class DiagnoseError(ValueError):
@@ -246,16 +248,26 @@ def whitening(floors: list[Residual], tolerance: list[Residual] | None = None) -
     keys = floors[0].keys
     kinds: dict[tuple, list[int]] = {}
     for i, k in enumerate(keys):
-        kinds.setdefault((k[0], k[1], k[3].split("_")[0]), []).append(i)
+        kinds.setdefault(_kind(k), []).append(i)
     both = np.concatenate([f.values[None, :] for f in floors])
     scale = np.empty(len(keys))
     for kind, idx in kinds.items():
-        least = MIN_SCATTER.get(kind[2], 0.01)
+        least = MIN_SCATTER.get(kind[1]) or MIN_SCATTER.get(kind[2].rstrip("0123456789"),
+                                                            0.01)
         scale[idx] = max(float(np.sqrt(np.mean(both[:, idx] ** 2))), least)
     if tolerance:
         tol = np.concatenate([f.values[None, :] for f in tolerance])
         scale = np.sqrt(scale ** 2 + np.mean(tol ** 2, axis=0))
     return 1.0 / scale ** 2
+
+
+def _kind(key: tuple) -> tuple:
+    """The kind a feature's noise scatter is pooled over: recording, channel, measure; the
+    travel bands per octave (their width in bins, so their scatter, grows with frequency)."""
+    measure = key[3].split("_")[0]
+    if measure == "travel":
+        measure += str(int(math.log2(float(key[3][7:].split("/")[0]))))
+    return key[0], key[1], measure
 
 
 def _floor_of(noise: list[Residual], tol: list[Residual], white: np.ndarray
@@ -313,6 +325,7 @@ class Candidate:
     held_gaps: list[float] = field(default_factory=list)
     held_j: float = math.nan
     held_z: float = math.nan  # the largest held-out feature left, in scatters
+    held_where: list[dict] = field(default_factory=list)  # where the held-out gap is left
 
 
 def load_recordings(spec: Path, paths: list[Path], sets: list[str], prefix: str
@@ -345,6 +358,7 @@ class Diagnosis:
         self.exclude = set(exclude or ())
         self.log: list[str] = []
         self._ref: dict[tuple, Residual] = {}  # the nominal residuals by recordings
+        self.tol_fit: list[Residual] = []  # the tolerance replicas' features (fitting)
 
     # -- gaps of a setting over a set of recordings --------------------------------------------
     def _gaps(self, recs: list[Recording], sets_list: list[dict], seed: int
@@ -380,6 +394,7 @@ class Diagnosis:
         (floors, tol), (h_floors, h_tol) = self._floor(fits, r0.keys), self._floor(holds,
                                                                                  h0.keys)
         self.white, self.h_white = whitening(floors, tol), whitening(h_floors, h_tol)
+        self.tol_fit = tol
         # a null recording differs by noise and by tolerances: their parts add
         self.j_floor, floor = _floor_of(floors, tol, self.white)
         self.h_j_floor, h_floor = _floor_of(h_floors, h_tol, self.h_white)
@@ -413,6 +428,7 @@ class Diagnosis:
                 rh = self._res(holds, held, h0.keys)
                 c.held_gaps, c.held_j = [rh.total()], rh.chi(self.h_white)
                 c.held_z = float((np.sqrt(self.h_white) * np.abs(rh.values)).max())
+                c.held_where = _where(rh, self.h_white, 3)
         result.update(self._verdict(cands, r0, h0, floor, h_floor, ranking))
         result["simulations"] = self.sims.count
         return result
@@ -511,9 +527,8 @@ class Diagnosis:
             return None
         near = sorted(pts, key=lambda k: abs(k - best))[1]
         slope = (pts[best].values - pts[near].values) / (best - near)
-        info = float(np.sum(white * slope ** 2))  # whitened: var(a) = 1 / sum(W s^2),
-        excess = max(1.0, pts[best].chi(white) / self.j_floor)  # times what noise leaves
-        sd_a = math.sqrt(excess / info) if info > 0 else math.inf
+        cov = self._covariance(slope[:, None], pts[best])
+        sd_a = math.sqrt(cov[0, 0]) if np.isfinite(cov[0, 0]) else math.inf
         sd = {p: abs(q - n) * sd_a for p, (n, q) in e.params.items()}
         earlier = tuple(base.get("__effects__", ()))
         sets = {**{k: v for k, v in base.items() if k != "__effects__"}, **e.sets(best)}
@@ -564,9 +579,7 @@ class Diagnosis:
         if best == 0:
             return None
         a, r = pts[best]
-        info = (sw[:, None] * jac).T @ (sw[:, None] * jac)
-        excess = max(1.0, r.chi(white) / self.j_floor)
-        cov = np.linalg.pinv(info) * excess
+        cov = self._covariance(jac, r)
         sd = {p: abs(e.params[p][1] - e.params[p][0]) * math.sqrt(max(cov[i, i], 0.0))
               for i, p in enumerate(names)}
         earlier = tuple(base.get("__effects__", ()))
@@ -574,6 +587,21 @@ class Diagnosis:
                 **e.sets_each(dict(zip(names, a)))}
         return Candidate((*earlier, e.name), sets, {e.name: float(np.mean(a))}, sd, r.total(),
                          fit_j=r.chi(white))
+
+    def _covariance(self, jac: np.ndarray, r: Residual) -> np.ndarray:
+        """The fitted severities' covariance: the features' scatter through the Jacobian,
+        inflated by the excess J the fit leaves, plus how far the tolerance replicas' changes
+        of the features would move the fit (the nominal parameters are not known better)."""
+        w = self.white
+        info = jac.T @ (w[:, None] * jac)
+        if not np.all(np.isfinite(info)) or np.allclose(info, 0):
+            return np.full((jac.shape[1], jac.shape[1]), math.inf)
+        inv = np.linalg.pinv(info)
+        cov = inv * max(1.0, r.chi(w) / self.j_floor)
+        for t in self.tol_fit:  # a replica's feature changes, as if they were the gap's
+            da = inv @ (jac.T @ (w * t.values))
+            cov = cov + np.outer(da, da) / len(self.tol_fit)
+        return cov
 
     def _second(self, best: Candidate, ranking: list, r0: Residual, seed: int
                 ) -> Candidate | None:
@@ -614,7 +642,7 @@ class Diagnosis:
                 "held_shrink_gap": shrink(h0.total(), c.held_gaps[0], h_floor) if ok
                 else math.nan,
                 "held_shrink": self._shrink_j(h_j0, c.held_j, True) if ok else math.nan,
-                "held_max_z": c.held_z})
+                "held_max_z": c.held_z, "held_where": c.held_where})
         rows.sort(key=lambda r: -np.nan_to_num(r["held_shrink"], nan=-9))
         named = [r for r in rows if r["held_shrink"] >= MIN_SHRINK and
                  r["fit_shrink"] >= MIN_SHRINK and r["held_max_z"] < LEFT_Z]

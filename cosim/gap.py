@@ -8,11 +8,11 @@ per channel and per ride phase (each ride's own phases, matched by name):
 - `p2p` and `a95`: ln of the ratio of max and A95 peak-to-peak (thesis filter); weight 2 each;
 - `lsd`: log-spectral distance of the PSDs, sqrt(mean((ln(Pa/Pb) / 2)²)) over 0.5..100 Hz (an
   amplitude log-ratio, like the others); weight 4;
-- `travel`: ln of the ratio of band RMS over the distance travelled (the channel resampled
-  on the car's travel while it moves at 15 % of its top speed or more), in twelfth-octave
-  bands of 8 to 128 cycles per metre: what is locked to the travel (the sheave's orders,
-  1.87 cycles per metre each at 2:1 and r = 0.17 m; rails; rollers) keeps its line while the
-  speed changes, and two machine orders 10 % apart fall in different bands; weight 0.5;
+- `travel`: ln of the ratio of band RMS of acc_z over the distance travelled (resampled on
+  the car's travel while it moves at 20 % of its top speed or more), in twelfth-octave
+  bands of 8 to 128 cycles per metre: what is locked to the sheave's turning (its orders,
+  1.87 cycles per metre each at 2:1 and r = 0.17 m) keeps its line while the speed changes,
+  and two machine orders 10 % apart fall in different bands; weight 0.5;
 - `mean`: the lateral (x, y) mean at standstill before the ride, the difference in units of
   10 mg (a tilted sensor or car leans gravity into it); weight 2;
 - kinematic channels (position, velocity, motor_torque, where both rides have them): the RMS
@@ -45,8 +45,8 @@ KINEMATIC_HZ = 2.0  # the kinematic channels are compared below this frequency
 PHASES = ("jerk_in", "constant_acceleration", "jerk_out", "constant_speed", "deceleration")
 _RMS_FLOOR, _PSD_FLOOR = 1e-5, 1e-12
 MIN_SPECTRAL_S = 2.0  # phases shorter than this give p2p features only
-TRAVEL_SPEED = 0.15  # travel spectra: while the car moves at this share of its top speed
-TRAVEL_STEP = 5e-4  # m, their resampling step (at 0.15 m/s: 300 samples a second)
+TRAVEL_SPEED = 0.2  # travel spectra: while the car moves at this share of its top speed
+TRAVEL_STEP = 5e-4  # m, their resampling step (at 0.2 m/s: 400 samples a second)
 TRAVEL_CENTRES = 2.0 ** (np.arange(36, 12 * 7 + 1) / 12.0)  # 8 .. 128 cycles per metre
 
 
@@ -107,7 +107,8 @@ def _part_of(kin: dict, part: str | None) -> dict:
 
 def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
     """The gap between ride a (say, measured) and ride b (simulated); `part` (first,
-    second): only that part of the rides (`PARTS`), without the kinematic channels."""
+    second): only that part of the rides (`PARTS`), without the kinematic channels and the
+    travel spectra (a part's few metres give them too few averages)."""
     ka, kb = kinematics(a), kinematics(b)
     ka, kb = {**ka, "phases": _part_of(ka, part)}, {**kb, "phases": _part_of(kb, part)}
     hi = min(100.0, 0.4 * min(a.fs, b.fs))
@@ -156,10 +157,10 @@ def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
             lb = np.log(np.maximum(np.interp(grid, fb, psb), _PSD_FLOOR))
             put((axis, phase, "lsd"), math.sqrt(float(np.mean((0.5 * (la - lb)) ** 2))),
                 WEIGHTS["lsd"])
-    for axis in AXES:  # content locked to the travel (sheave orders, rails, rollers)
-        band = _travel_bands(a, b, ka, kb, axis)
-        for c, value in band.items():
-            put((axis, "moving", f"travel_{c:.3g}/m"), value, WEIGHTS["travel"])
+    # vertical content locked to the travel (the sheave's orders): lateral content at 8
+    # cycles per metre and up is the car's modes under noise, smeared by the speed
+    for c, value in (_travel_bands(a, b, ka, kb, "acc_z") if part is None else {}).items():
+        put(("acc_z", "moving", f"travel_{c:.3g}/m"), value, WEIGHTS["travel"])
     for axis in ("acc_x", "acc_y") if part in (None, "first") else ():
         # the lateral mean at standstill before the ride: a tilt (sensor or car) as gravity
         (a0, a1), (b0, b1) = ka["phases"].get("standstill_before", (0, 0)), \

@@ -17,27 +17,27 @@ elevators:      # label: our spec the truth extends (by truth.yaml), the fitting
        truth: {car.floor_frequency: 94.0}}
 effects:
   slot_torque_ripple:           # cogging of the truth machine (with its 2nd harmonic)
-    severity: [12.0, 25.0]
+    severity: [18.0, 28.0]
     truth: {drive.cogging: "= s"}
     catalogue: {drive.ripple_slot: "= s"}
   supply_torque_ripple:         # a current-sensor offset: 1.5 p psi sqrt(4/3) = 38.1 N.m/A,
-    severity: [12.0, 25.0]      # of which the current loop lets 97 % through at 37 Hz
+    severity: [18.0, 28.0]      # of which the current loop lets 97 % through at 37 Hz
     truth: {drive.sensor_offset_a: "= s / 37.0"}    # (0.5 A: 18.5 N.m, truth_drive alone)
     catalogue: {drive.ripple_supply: "= s"}
   sheave_eccentricity:          # the groove centre off the axis
-    severity: [4.0e-4, 8.0e-4]
+    severity: [5.0e-4, 9.0e-4]
     truth: {hoisting.groove_runout: "= s"}
     catalogue: {hoisting.sheave_eccentricity: "= s"}
   rope_stiffness:               # aged ropes
-    severity: [0.5, 0.7]
+    severity: [0.45, 0.6]
     truth: {hoisting.rope_ageing: "= s"}
     catalogue: {hoisting.rope_factor: "= s"}
   motor_mount_stiffness:        # a soft (worn) bed-plate mount
-    severity: [1.5e6, 2.5e6]
+    severity: [1.2e6, 2.0e6]
     truth: {hoisting.mount_stiffness: "= s"}
     catalogue: {hoisting.mount_stiffness: "= s"}
   counterweight_mass:
-    severity: [0.45, 0.55]
+    severity: [0.48, 0.58]
     truth: {constants.balance: "= s"}
     catalogue: {constants.balance: "= s"}
   floor_mode:
@@ -45,25 +45,25 @@ effects:
     truth: {car.floor_frequency: "= s"}
     catalogue: {car.floor_frequency: "= s"}
   roller_preload:
-    severity: [1.0e-3, 2.0e-3]
+    severity: [1.5e-3, 2.5e-3]
     truth: {car.roller_preload: "= s"}
     catalogue: {car.roller_preload: "= s"}
   flat_roller:
-    severity: [3.0e-4, 6.0e-4]
+    severity: [4.0e-4, 8.0e-4]
     truth: {car.flat_depth: "= s"}
     catalogue: {car.flat_roller_depth: "= s"}
   rail_misalignment:            # both axes worse by one factor
-    severity: [1.8, 2.6]
+    severity: [2.0, 2.8]
     truth: {car.rail_scale_x: "= 0.7 * s", car.rail_scale_y: "= 0.4 * s"}
     catalogue: {car.rail_scale_x: "= 0.7 * s", car.rail_scale_y: "= 0.4 * s"}
   sensor_tilt:
-    severity: [0.01, 0.03]
+    severity: [0.015, 0.035]
     draw: {sx: [-1, 1], sy: [-1, 1]}
     truth: {car.sensor_tilt_x: "= s * sx", car.sensor_tilt_y: "= 0.7 * s * sy"}
     catalogue: {car.sensor_tilt_x: "= s * sx", car.sensor_tilt_y: "= 0.7 * s * sy"}
 outside:                        # effects no catalogue entry names: the verdict is unexplained
   bearing_defect:               # an outer-race defect of the motor bearing, 7.3 x rotation
-    severity: [150.0, 300.0]
+    severity: [200.0, 400.0]
     truth: {hoisting.bearing_defect_force: "= s"}
     where: {channels: [acc_z, motor_torque], frequency: "= 7.3 * speed / (2 * pi * 0.085)"}
   door_panel_mode:              # a loose door panel rattling on its hangers

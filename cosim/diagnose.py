@@ -22,8 +22,10 @@ how far adding it closes the gap, checked on recordings the fit did not see.
 4. Two effects: the effect that best explains what the best one leaves (greedy forward),
    fitted on top of it.
 5. Held out: every fitted candidate is run on the held-out recordings; a cause is named only
-   where J shrinks by MIN_SHRINK there and on the fit, leaving no feature LEFT_Z scatters
-   off. Confusable effects (catalogue) within CONFUSED of each other are named together.
+   where J shrinks by MIN_SHRINK there and on the fit, leaving no feature it moves LEFT_Z
+   scatters off (`_left_z`) unless it closes STRONG_SHRINK of the held-out gap (then the
+   verdict says what it leaves). Confusable effects (catalogue) within CONFUSED of each other
+   are named together.
    No such effect: "unexplained", with where the gap lies; G within SIGNIFICANT x its floor
    and no feature MAX_Z scatters off: "no significant gap".
 """
@@ -55,7 +57,8 @@ MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap b
 CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
 SHORTLIST = 3
 FIT_STEPS = 4  # runs per fitted severity at most
-LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off
+LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off, unless
+STRONG_SHRINK = 0.6  # it closes this much of the held-out gap (what it leaves is reported)
 REPLICAS = 2  # replicas per recording of each kind: other noise seeds; tolerances jittered
 # the least scatter a feature kind is given: 0.5 % of a kinematic channel's RMS, but 8 % of
 # the motor torque's (friction and losses the model lacks, the drive's torque estimate: a
@@ -324,7 +327,7 @@ class Candidate:
     fit_j: float = math.nan
     held_gaps: list[float] = field(default_factory=list)
     held_j: float = math.nan
-    held_z: float = math.nan  # the largest held-out feature left, in scatters
+    held_z: float = math.nan  # the largest held-out feature it moved and left, in scatters
     held_where: list[dict] = field(default_factory=list)  # where the held-out gap is left
 
 
@@ -427,7 +430,7 @@ class Diagnosis:
             if held is not None:
                 rh = self._res(holds, held, h0.keys)
                 c.held_gaps, c.held_j = [rh.total()], rh.chi(self.h_white)
-                c.held_z = float((np.sqrt(self.h_white) * np.abs(rh.values)).max())
+                c.held_z = _left_z(h0, rh, self.h_white)
                 c.held_where = _where(rh, self.h_white, 3)
         result.update(self._verdict(cands, r0, h0, floor, h_floor, ranking))
         result["simulations"] = self.sims.count
@@ -645,7 +648,8 @@ class Diagnosis:
                 "held_max_z": c.held_z, "held_where": c.held_where})
         rows.sort(key=lambda r: -np.nan_to_num(r["held_shrink"], nan=-9))
         named = [r for r in rows if r["held_shrink"] >= MIN_SHRINK and
-                 r["fit_shrink"] >= MIN_SHRINK and r["held_max_z"] < LEFT_Z]
+                 r["fit_shrink"] >= MIN_SHRINK and (r["held_max_z"] < LEFT_Z or
+                                                    r["held_shrink"] >= STRONG_SHRINK)]
         if named and len(named[0]["effects"]) > 1:  # a pair only if it beats its first alone
             single = [r for r in named if r["effects"] == named[0]["effects"][:1]]
             if single and named[0]["held_shrink"] < single[0]["held_shrink"] + 0.1:
@@ -670,6 +674,15 @@ class Diagnosis:
         ca = self.catalogue.get(a, {}).get("confusable") or {}
         cb = self.catalogue.get(b, {}).get("confusable") or {}
         return b in ca or a in cb
+
+
+def _left_z(before: Residual, after: Residual, white: np.ndarray) -> float:
+    """The largest feature a candidate leaves, in scatters, among those it moved by a
+    scatter or more: where it acts but does not explain (a feature it leaves as it was is a
+    gap elsewhere, reported with the verdict, not held against it)."""
+    za = np.sqrt(white) * np.abs(after.values)
+    moved = np.abs(np.sqrt(white) * (after.values - before.values)) >= 1.0
+    return float(za[moved].max()) if moved.any() else 0.0
 
 
 def _parabola_min(pts: dict[float, float], lo: float, hi: float) -> float:

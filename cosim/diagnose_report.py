@@ -12,7 +12,7 @@ import numpy as np
 from scipy.signal import welch
 
 from .analysis import AXES, filtered, kinematics
-from .diagnose import Diagnosis, load_recordings
+from .diagnose import LEFT_Z, Diagnosis, load_recordings
 from .gap import gap
 
 
@@ -58,8 +58,12 @@ def summary(result: dict) -> str:
     c = result["chosen"]
     params = ", ".join(f"{k} = {v:.4g} ± {c['sigma'].get(k, math.nan):.2g}"
                        for k, v in c["parameters"].items() if k in c["sigma"])
+    left = [w for w in c.get("held_where") or [] if w["z"] >= LEFT_Z]
+    leaves = "; it leaves " + ", ".join(f"{'/'.join(map(str, w['where'][1:]))} "
+                                        f"{w['z']:.1f} scatters off" for w in left) \
+        if left else ""
     return (f"verdict: {verdict} ({params}); gap shrinks {100 * c['fit_shrink']:.0f} % "
-            f"fitted, {100 * c['held_shrink']:.0f} % held out; {head}; "
+            f"fitted, {100 * c['held_shrink']:.0f} % held out{leaves}; {head}; "
             f"{result['simulations']} simulations")
 
 

@@ -276,7 +276,8 @@ def cmd_gap_benchmark(args: argparse.Namespace) -> int:
     from .gap_benchmark import TRUTH_DIR, gap_benchmark
 
     gap_benchmark(Path(args.out), args.cases, args.seed, args.workers,
-                  Path(args.truth) if args.truth else TRUTH_DIR, args.only or None)
+                  Path(args.truth) if args.truth else TRUTH_DIR, args.only or None,
+                  rescore=args.rescore)
     print(f"wrote {Path(args.out) / 'benchmark.json'} and benchmark.md")
     return 0
 
@@ -405,6 +406,8 @@ def parser() -> argparse.ArgumentParser:
                     help="cases whose id starts with these")
     gb.add_argument("--truth", default=None, help="the truth's folder (default "
                     "benchmarks/truth)")
+    gb.add_argument("--rescore", action="store_true", help="score finished cases again "
+                    "from their diagnosis")
     gb.set_defaults(fn=cmd_gap_benchmark)
     ip = sub.add_parser("import-ssp", help="an SSP 1.0 package read back into a spec")
     ip.add_argument("ssp")

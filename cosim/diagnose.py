@@ -329,6 +329,10 @@ class Candidate:
     held_j: float = math.nan
     held_z: float = math.nan  # the largest held-out feature it moved and left, in scatters
     held_where: list[dict] = field(default_factory=list)  # where the held-out gap is left
+    jac: np.ndarray | None = None  # the features' Jacobian in the last effect's severities
+    jac_params: dict[str, float] = field(default_factory=dict)  # their parameters' scales
+    cov: np.ndarray | None = None  # the severities' covariance
+    res: Residual | None = None  # the fitted features
 
 
 def load_recordings(spec: Path, paths: list[Path], sets: list[str], prefix: str
@@ -433,8 +437,35 @@ class Diagnosis:
                 c.held_z = _left_z(h0, rh, self.h_white)
                 c.held_where = _where(rh, self.h_white, 3)
         result.update(self._verdict(cands, r0, h0, floor, h_floor, ranking))
+        chosen = result.get("chosen")
+        for c in cands if chosen else ():
+            if list(c.effects) == chosen["effects"] and c.sets == chosen["parameters"]:
+                chosen["sigma"].update(self._tolerance_sigma(c, r0, seed))
         result["simulations"] = self.sims.count
         return result
+
+    def _tolerance_sigma(self, c: Candidate, r0: Residual, seed: int) -> dict[str, float]:
+        """The named cause's sd with what its fit owes to the tolerances through the effect
+        (the effect's signature scales with the elevator's own parameters): the tolerance
+        draws run with the fitted effect in; their change less the same draws' change of
+        the nominal, through the Jacobian, is how far the fit would move."""
+        if c.jac is None or c.res is None or c.cov is None:
+            return {}
+        w = self.white
+        inv = np.linalg.pinv(c.jac.T @ (w[:, None] * c.jac))
+        cov = c.cov.copy()
+        draws = [self._jitter(k, c.sets) for k in range(1, REPLICAS + 1)]
+        with_effect = self._gaps(self.fits, [{**c.sets, **d} for d in draws], seed)
+        alone = self._gaps(self.fits, [self._jitter(k) for k in range(1, REPLICAS + 1)], seed)
+        for g1, g0 in zip(with_effect, alone):
+            if g1 is None or g0 is None:
+                continue
+            d = (self._res(self.fits, g1, r0.keys).values - c.res.values) - \
+                (self._res(self.fits, g0, r0.keys).values - r0.values)
+            da = inv @ (c.jac.T @ (w * d))
+            cov = cov + np.outer(da, da) / REPLICAS
+        return {p: scale * math.sqrt(max(cov[i, i], 0.0))
+                for i, (p, scale) in enumerate(c.jac_params.items())}
 
     def _shrink_j(self, j0: float, j1: float, held: bool = False) -> float:
         return shrink(j0, j1, self.h_j_floor if held else self.j_floor)
@@ -457,14 +488,17 @@ class Diagnosis:
                                      [r.label for r in recs], keys))
         return noise, tol
 
-    def _jitter(self, k: int) -> dict[str, float]:
-        """Replica k's draw of the nominal parameters within their tolerances."""
+    def _jitter(self, k: int, on: dict | None = None) -> dict[str, float]:
+        """Replica k's draw of the nominal parameters within their tolerances (`on`: of the
+        spec with these changes, so a tolerance of a derived value follows them)."""
         rng = np.random.default_rng([self.seed, k, 0x701])
+        spec = self.spec if not on else load_spec(
+            self.spec_path, [f"{p}={v!r}" for p, v in on.items() if not p.startswith("__")])
         out = {}
         for name, sd in sorted(self.tolerances.items()):
             comp, param = name.split(".", 1)
-            where = self.spec.constants if comp == "constants" else \
-                self.spec.components[comp].parameters if comp in self.spec.components else {}
+            where = spec.constants if comp == "constants" else \
+                spec.components[comp].parameters if comp in spec.components else {}
             value = where.get(param)
             if not isinstance(value, (int, float)) or isinstance(value, bool):
                 raise DiagnoseError(f"tolerances.{name}: the spec {self.spec_path.name} has no "
@@ -536,7 +570,9 @@ class Diagnosis:
         earlier = tuple(base.get("__effects__", ()))
         sets = {**{k: v for k, v in base.items() if k != "__effects__"}, **e.sets(best)}
         return Candidate((*earlier, e.name), sets, {e.name: best}, sd, pts[best].total(),
-                         fit_j=pts[best].chi(white))
+                         fit_j=pts[best].chi(white), jac=slope[:, None],
+                         jac_params={p: abs(q - n) for p, (n, q) in e.params.items()},
+                         cov=cov, res=pts[best])
 
     def _fit_each(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
                   ) -> Candidate | None:
@@ -589,7 +625,8 @@ class Diagnosis:
         sets = {**{k: v for k, v in base.items() if k != "__effects__"},
                 **e.sets_each(dict(zip(names, a)))}
         return Candidate((*earlier, e.name), sets, {e.name: float(np.mean(a))}, sd, r.total(),
-                         fit_j=r.chi(white))
+                         fit_j=r.chi(white), jac=jac, cov=cov, res=r,
+                         jac_params={p: abs(e.params[p][1] - e.params[p][0]) for p in names})
 
     def _covariance(self, jac: np.ndarray, r: Residual) -> np.ndarray:
         """The fitted severities' covariance: the features' scatter through the Jacobian,

@@ -224,9 +224,11 @@ def _truth_rides(cases: list[Case], specs: dict[str, Path], book: dict, out: Pat
         for v in load_study(path).variants():
             cid, role = v.case.rsplit("__", 1)
             series = folder / "series" / f"{v.id}.parquet"
-            if not series.is_file():
-                raise BenchmarkError(f"{cid}: the truth's {role} ride failed: "
-                                     f"{folder / 'variants' / (v.id + '.json')}")
+            if not series.is_file():  # the case fails alone, with the truth's own error
+                record = json.loads((folder / "variants" / f"{v.id}.json").read_text())
+                found.setdefault(cid, {})["error"] = (f"the truth's {role} ride failed: "
+                                                      f"{record.get('error', '?')[:400]}")
+                continue
             found.setdefault(cid, {})[role] = (series, v.seed, v.sets)
     return found
 
@@ -271,8 +273,7 @@ def score(case: Case, r: dict, catalogue: dict) -> dict:
            "J_ratio": r["J_before"] / max(r["J_floor"], 1e-12),
            "simulations": r["simulations"]}
     if case.kind in ("effect", "pair"):
-        row["top1"] = bool(named) and cls(named) == cls(case.effects) if case.kind == "pair" \
-            else bool(named) and classes.get(case.effects[0], frozenset()) & set(named) != set()
+        row["top1"] = _same(named, case.effects, classes)
         order = named + [n for c in r.get("candidates") or [] for n in c["effects"]] + \
             [s["effect"] for s in r.get("ranking") or []]
         top3 = list(dict.fromkeys(order))[:3]
@@ -291,6 +292,15 @@ def score(case: Case, r: dict, catalogue: dict) -> dict:
     if case.where:
         row["localised"] = _localised(r.get("where") or [], case.where)
     return row
+
+
+def _same(named: list[str], truth: list[str], classes: dict[str, frozenset]) -> bool:
+    """The named causes are the truth's: each truth effect named (or one confusable with
+    it), and nothing named that is not a truth effect or confusable with one."""
+    def near(n, t):
+        return n in classes.get(t, frozenset([t]))
+    return bool(named) and all(any(near(n, t) for n in named) for t in truth) and \
+        all(any(near(n, t) for t in truth) for n in named)
 
 
 def _localised(where: list[dict], truth: dict) -> bool:
@@ -325,8 +335,9 @@ def _seed(out: Path, seed: int | None) -> int:
 
 def gap_benchmark(out: Path, n_cases: int | None = None, seed: int | None = None,
                   workers: int = 2, truth_dir: Path = TRUTH_DIR, only: list[str] | None = None,
-                  log=print) -> dict:
-    """Run (or resume) the benchmark into DIR; returns the summary (DIR/benchmark.json)."""
+                  log=print, rescore: bool = False) -> dict:
+    """Run (or resume) the benchmark into DIR; returns the summary (DIR/benchmark.json).
+    rescore: finished cases are scored again from their diagnosis (the scoring changed)."""
     from .diagnose_report import run_diagnose
 
     out = Path(out)
@@ -352,9 +363,18 @@ def gap_benchmark(out: Path, n_cases: int | None = None, seed: int | None = None
         folder = out / "cases" / c.id
         done = folder / "score.json"
         if done.is_file():
-            rows.append(json.loads(done.read_text()))
+            row = json.loads(done.read_text())
+            if rescore:  # the scoring again, from the diagnosis kept
+                r = json.loads((folder / "diagnosis" / "diagnosis.json").read_text())
+                row = {**score(c, r, catalogue), "seconds": row["seconds"]}
+                done.write_text(json.dumps(row, indent=1, default=str))
+            rows.append(row)
             continue
         folder.mkdir(parents=True, exist_ok=True)
+        if "error" in rides[c.id]:  # not scored, not kept: a rerun tries it again
+            rows.append({"case": c.id, "kind": c.kind, "failed": rides[c.id]["error"]})
+            log(f"{c.id}: FAILED: {rides[c.id]['error']}")
+            continue
         recs = {role: _recording(path, specs[c.elevator], sets, folder / f"{role}.csv", c, s,
                                  c.clock_offsets[k])
                 for k, (role, (path, s, sets)) in enumerate(sorted(rides[c.id].items()))}
@@ -382,6 +402,9 @@ def _nominal(book: dict, case: Case) -> Path:
 
 # -- scores ----------------------------------------------------------------------------------
 def summarise(rows: list[dict]) -> dict:
+    failed = [r["case"] for r in rows if "failed" in r]
+    rows = [r for r in rows if "failed" not in r]
+
     def share(xs):
         xs = [bool(x) for x in xs if x is not None]
         return sum(xs) / len(xs) if xs else math.nan
@@ -404,7 +427,7 @@ def summarise(rows: list[dict]) -> dict:
         else math.nan,
         "max_simulations": max((r["simulations"] for r in rows), default=0),
         "median_seconds": statistics.median(r["seconds"] for r in rows) if rows else math.nan,
-        "max_seconds": max((r["seconds"] for r in rows), default=0.0)}
+        "max_seconds": max((r["seconds"] for r in rows), default=0.0), "failed": failed}
 
 
 def _line(r: dict) -> str:
@@ -422,7 +445,8 @@ def headline(s: dict) -> str:
             f"{pct(s['median_held_shrink'])}, truth within 2 sd {pct(s['within_2sd'])}, "
             f"localised {pct(s['localised'])}, false attributions {s['false_attributions']}, "
             f"median {s['median_simulations']} simulations and {s['median_seconds']:.0f} s a "
-            f"case (at most {s['max_simulations']} and {s['max_seconds']:.0f} s)")
+            f"case (at most {s['max_simulations']} and {s['max_seconds']:.0f} s)"
+            + (f"; {len(s['failed'])} failed: {', '.join(s['failed'])}" if s["failed"] else ""))
 
 
 def markdown(s: dict) -> str:
@@ -433,6 +457,10 @@ def markdown(s: dict) -> str:
     lines += ["", "| case | truth | verdict | right | J / floor | held-out shrink | 2 sd | "
               "sims | s |", "|---|---|---|---|---|---|---|---|---|"]
     for r in s["cases"]:
+        if "failed" in r:
+            lines.append(f"| {r['case']} | - | failed: {r['failed'][:80]} | - | - | - | - | - "
+                         "| - |")
+            continue
         hs = "-" if r.get("held_shrink") is None else f"{r['held_shrink']:.2f}"
         lines.append(f"| {r['case']} | {' + '.join(r['truth']) or '-'} | {r['verdict']} | "
                      f"{'yes' if r['top1'] else 'no'} | {r['J_ratio']:.1f} | {hs} | "

@@ -51,6 +51,8 @@ def test_a_rerun_resumes_and_keeps_its_seed(bench):
     again = gap_benchmark(out, only=FIXED, log=lambda m: None)  # the seed kept in DIR
     assert time.perf_counter() - t0 < 30
     assert again["cases"] == s["cases"] and again["seed"] == SEED
+    rescored = gap_benchmark(out, only=FIXED, log=lambda m: None, rescore=True)
+    assert [r["top1"] for r in rescored["cases"]] == [r["top1"] for r in s["cases"]]
     with pytest.raises(BenchmarkError, match=f"seed {SEED}"):
         gap_benchmark(out, seed=SEED + 1, only=FIXED, log=lambda m: None)
     with pytest.raises(BenchmarkError, match="no such case"):

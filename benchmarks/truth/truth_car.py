@@ -170,6 +170,7 @@ class truth_car(CosimSlave):
         self._q = np.zeros(5)  # x, y, tilt_x, tilt_y, yaw
         self._dq = np.zeros(5)
         self._door = np.zeros(2)  # the door panel's x against the car, its rate
+        self._acc = np.zeros(5)
         ss = np.random.SeedSequence([int(self.seed), 0xCA7])
         self._rng = np.random.Generator(np.random.PCG64(ss))
         self._sig = [math.sqrt(s / (2 * self._h)) for s in
@@ -177,7 +178,6 @@ class truth_car(CosimSlave):
         self._settle()
         self._friction = self._normal = 0.0
         self._lifted = 0
-        self._acc = np.zeros(5)
         self._outputs()
 
     def _settle(self, seconds: float = 10.0) -> None:

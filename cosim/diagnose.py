@@ -489,8 +489,9 @@ class Diagnosis:
         return noise, tol
 
     def _jitter(self, k: int, on: dict | None = None) -> dict[str, float]:
-        """Replica k's draw of the nominal parameters within their tolerances (`on`: of the
-        spec with these changes, so a tolerance of a derived value follows them)."""
+        """Replica k's draw of the nominal parameters: each one sd up or down, the signs at
+        random (the second moments of a normal draw, without its chance of a draw that moves
+        little); `on`: of the spec with these changes, so a derived value follows them."""
         rng = np.random.default_rng([self.seed, k, 0x701])
         spec = self.spec if not on else load_spec(
             self.spec_path, [f"{p}={v!r}" for p, v in on.items() if not p.startswith("__")])
@@ -504,7 +505,7 @@ class Diagnosis:
                 raise DiagnoseError(f"tolerances.{name}: the spec {self.spec_path.name} has no "
                                     f"number there to jitter (valid: a constant or a "
                                     f"component's numeric parameter)")
-            out[name] = float(value) * (1.0 + sd * rng.standard_normal())
+            out[name] = float(value) * (1.0 + sd * (2.0 * rng.integers(2) - 1.0))
         return out
 
     def _locate(self, rec: Recording) -> dict:

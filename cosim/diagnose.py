@@ -505,7 +505,7 @@ class Diagnosis:
                 raise DiagnoseError(f"tolerances.{name}: the spec {self.spec_path.name} has no "
                                     f"number there to jitter (valid: a constant or a "
                                     f"component's numeric parameter)")
-            out[name] = float(value) * (1.0 + sd * (2.0 * rng.integers(2) - 1.0))
+            out[name] = float(value) * (1.0 + sd * (2.0 * int(rng.integers(2)) - 1.0))
         return out
 
     def _locate(self, rec: Recording) -> dict:

@@ -120,6 +120,7 @@ class Simulations:
     def __init__(self, spec: Path, out: Path, workers: int):
         self.spec, self.out, self.workers = spec, out, max(1, workers)
         self.count, self._cache = 0, {}
+        self.errors: list[str] = []  # what the runs that failed said
         (out / "runs").mkdir(parents=True, exist_ok=True)
 
     def rides(self, jobs: list[tuple[Recording, dict, int]]) -> list[Ride | None]:
@@ -142,6 +143,8 @@ class Simulations:
                 done = [_run_one(j) for _, j in todo]
             for (key, _), res in zip(todo, done):
                 self._cache[key] = None if res.startswith("error:") else read_ride(res)
+                if res.startswith("error:"):
+                    self.errors.append(res[7:])
         out = []
         for (rec, _, seed), key in zip(jobs, keys):
             ride = self._cache[key]
@@ -484,6 +487,9 @@ class Diagnosis:
                 if into is tol and not sets:
                     continue
                 a = self.sims.rides([(r, sets, seed) for r in recs])
+                if any(x is None for x in a + b):
+                    raise DiagnoseError("a replica of the nominal run failed: "
+                                        f"{self.sims.errors[-1] if self.sims.errors else '?'}")
                 into.append(residual([gap(x, y, r.part) for r, x, y in zip(recs, a, b)],
                                      [r.label for r in recs], keys))
         return noise, tol

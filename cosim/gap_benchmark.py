@@ -380,9 +380,14 @@ def gap_benchmark(out: Path, n_cases: int | None = None, seed: int | None = None
                 for k, (role, (path, s, sets)) in enumerate(sorted(rides[c.id].items()))}
         (folder / "truth.json").write_text(json.dumps(asdict(c), indent=1))
         t1 = time.perf_counter()
-        r = run_diagnose(_nominal(book, c),
-                         [recs["fit"]], [recs["held"]], folder / "diagnosis", workers=workers,
-                         exclude=c.exclude, figures=False)
+        try:
+            r = run_diagnose(_nominal(book, c), [recs["fit"]], [recs["held"]],
+                             folder / "diagnosis", workers=workers, exclude=c.exclude,
+                             figures=False)
+        except ValueError as exc:  # the case fails alone (not kept: a rerun tries again)
+            rows.append({"case": c.id, "kind": c.kind, "failed": f"the diagnosis: {exc}"})
+            log(f"{c.id}: FAILED: the diagnosis: {exc}")
+            continue
         row = {**score(c, r, catalogue), "seconds": time.perf_counter() - t1}
         done.write_text(json.dumps(row, indent=1, default=str))
         rows.append(row)

@@ -57,7 +57,6 @@ MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap b
 CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
 SHORTLIST = 3
 FIT_STEPS = 4  # runs per fitted severity at most
-FIT_STEPS_EACH = 2  # runs refining each parameter after the fit along the probe direction
 LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off, unless
 STRONG_SHRINK = 0.6  # it closes this much of the held-out gap (what it leaves is reported)
 REPLICAS = 2  # replicas per recording of each kind: other noise seeds; tolerances jittered
@@ -468,8 +467,7 @@ class Diagnosis:
                 (self._res(self.fits, g0, r0.keys).values - r0.values)
             da = inv @ (c.jac.T @ (w * d))
             cov = cov + np.outer(da, da) / REPLICAS
-        one = cov.shape[0] == 1  # along the probe direction: every parameter at one a
-        return {p: scale * math.sqrt(max(cov[0 if one else i, 0 if one else i], 0.0))
+        return {p: scale * math.sqrt(max(cov[i, i], 0.0))
                 for i, (p, scale) in enumerate(c.jac_params.items())}
 
     def _shrink_j(self, j0: float, j1: float, held: bool = False) -> float:
@@ -552,18 +550,9 @@ class Diagnosis:
              ) -> Candidate | None:
         """The severity a of e (on top of `base`) minimising J on the fitting recordings:
         parabolic steps through the points known (a = 0: the base run, a = 1: the probe).
-        An effect of several parameters: along the probe direction first, then each its own
-        a from there (`_fit_each`); the better of the two."""
-        line = self._fit_line(e, screen, r0, base, seed)
-        if len(e.params) == 1:
-            return line
-        each = self._fit_each(e, screen, r0, base, seed, line)
-        return min((c for c in (line, each) if c is not None), key=lambda c: c.fit_j,
-                   default=None)
-
-    def _fit_line(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
-                  ) -> Candidate | None:
-        """All of e's parameters at one severity a: parabolic steps on J."""
+        An effect of several parameters: each its own a (`_fit_each`)."""
+        if len(e.params) > 1:
+            return self._fit_each(e, screen, r0, base, seed)
         white = self.white
         pts: dict[float, Residual] = {0.0: r0}
         if not base:
@@ -592,53 +581,39 @@ class Diagnosis:
                          jac_params={p: abs(q - n) for p, (n, q) in e.params.items()},
                          cov=cov, res=pts[best])
 
-    def _fit_each(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int,
-                  start: Candidate | None = None) -> Candidate | None:
-        """Every parameter of e its own severity, from `start` (the fit along the probe
-        direction) or the nominal: the features' Jacobian from one probe per parameter (on
-        the nominal, the last one from the screening's all-at-once probe less the others),
-        bounded least squares on the whitened features, then steps with the Jacobian
-        updated by each run (Broyden); sd from the Jacobian and the scatter, inflated by the
-        excess J. A parameter that moves no feature stays where it started. None: no run
-        better than the start."""
+    def _fit_each(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
+                  ) -> Candidate | None:
+        """Every parameter of e its own severity: the features' Jacobian from one probe per
+        parameter (the last one, on the nominal, from the screening's all-at-once probe
+        less the others), bounded least squares on the whitened features, then steps with
+        the Jacobian updated by each run (Broyden); sd from the Jacobian and the scatter,
+        inflated by the excess J. A parameter that moves no feature stays neutral."""
         white, names = self.white, list(e.params)
-        a_start = np.full(len(names), start.severity[e.name] if start else 0.0)
-        r_start = start.res if start is not None and start.res is not None else r0
-        if start is not None:  # a unit step each way the bounds allow
-            steps = [1.0 if a_start[i] + 1.0 <= e.bounds[p][1] else -1.0
-                     for i, p in enumerate(names)]
-            unit = [{**dict(zip(names, a_start)), p: a_start[i] + steps[i]}
-                    for i, p in enumerate(names)]
-        else:
-            steps = [1.0] * len(names)
-            unit = [{p: 1.0} for p in (names if base else names[:-1])]
+        unit = [{p: 1.0} for p in (names if base else names[:-1])]
         runs = self._gaps(self.fits, [{**base, **e.sets_each(u)} for u in unit], seed)
         if any(g is None for g in runs):
             return None
-        cols = [(self._res(self.fits, g, r0.keys).values - r_start.values) / h
-                for g, h in zip(runs, steps)]
-        if not base and start is None:
+        cols = [self._res(self.fits, g, r0.keys).values - r0.values for g in runs]
+        if not base:
             cols.append(screen["d"] - np.sum(cols, axis=0))
         jac = np.column_stack(cols)
         live = np.flatnonzero(np.sum(white[:, None] * jac ** 2, axis=0) > 1e-9 * max(
             1.0, float(np.sum(white * r0.values ** 2))))
         if not len(live):
             return None
-        fixed = {p: a_start[i] for i, p in enumerate(names) if i not in set(live)}
-        names, jac, a_start = [names[i] for i in live], jac[:, live], a_start[live]
+        names, jac = [names[i] for i in live], jac[:, live]
         lo = np.array([e.bounds[p][0] for p in names])
         hi = np.array([e.bounds[p][1] for p in names])
         sw = np.sqrt(white)
-        pts = [(a_start, r_start)]
+        pts = [(np.zeros(len(names)), r0)]
         best = 0
-        for _ in range(FIT_STEPS if start is None else FIT_STEPS_EACH):
+        for _ in range(FIT_STEPS):
             a0, rb = pts[best]
             step = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(lo - a0, hi - a0))
             a = np.clip(a0 + step.x, lo, hi)
             if any(np.allclose(a, p, atol=1e-3) for p, _ in pts):
                 break
-            g = self._gaps(self.fits, [{**base, **e.sets_each({**fixed, **dict(zip(names, a))})}],
-                           seed)[0]
+            g = self._gaps(self.fits, [{**base, **e.sets_each(dict(zip(names, a)))}], seed)[0]
             if g is None:
                 break
             r = self._res(self.fits, g, r0.keys)
@@ -655,7 +630,7 @@ class Diagnosis:
               for i, p in enumerate(names)}
         earlier = tuple(base.get("__effects__", ()))
         sets = {**{k: v for k, v in base.items() if k != "__effects__"},
-                **e.sets_each({**fixed, **dict(zip(names, a))})}
+                **e.sets_each(dict(zip(names, a)))}
         return Candidate((*earlier, e.name), sets, {e.name: float(np.mean(a))}, sd, r.total(),
                          fit_j=r.chi(white), jac=jac, cov=cov, res=r,
                          jac_params={p: abs(e.params[p][1] - e.params[p][0]) for p in names})

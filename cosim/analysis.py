@@ -52,6 +52,9 @@ def _segments(mask: np.ndarray, t: np.ndarray, bridge: float) -> list[tuple[int,
     return [(a, b) for a, b in out]
 
 
+REGION_HZ = 0.5  # Hz: the acceleration and deceleration stretches are found below this
+
+
 def _pulses(a10: np.ndarray, jerk: np.ndarray, t: np.ndarray) -> list[tuple[float, float]]:
     """The jerk phases (start, end): two in the acceleration, two in the deceleration.
 
@@ -59,8 +62,12 @@ def _pulses(a10: np.ndarray, jerk: np.ndarray, t: np.ndarray) -> list[tuple[floa
     15 % of its peak; in each, a jerk phase spans where |jerk| is above half of that
     stretch's own largest jerk (so a gentle deceleration is found beside a hard start).
     """
-    peak = np.max(np.abs(a10))
-    strong = _segments(np.abs(a10) > 0.15 * peak, t, 0.3)
+    # the stretches on the acceleration below REGION_HZ: a ride's low vibration (a sheave's
+    # once-per-turn line near 2 Hz, 0.1 m/s2 and more) would split them up at 10 Hz
+    fs = 1.0 / (t[1] - t[0])
+    slow = lowpass(a10, fs, REGION_HZ, order=2) if len(t) > 64 else a10
+    peak = np.max(np.abs(slow))
+    strong = _segments(np.abs(slow) > 0.15 * peak, t, 0.3)
     strong = [(a, b) for a, b in strong if t[b - 1] - t[a] > 0.3]
     if not strong:
         return []

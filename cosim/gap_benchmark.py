@@ -53,6 +53,7 @@ class Case:
     load: float
     noise_psd: float
     clock_offsets: list[float]
+    seeds: list[int] = field(default_factory=list)  # the truth's noise: fitting, held-out ride
     exclude: list[str] = field(default_factory=list)
     where: dict = field(default_factory=dict)
 
@@ -176,6 +177,7 @@ def make_cases(book: dict, specs: dict[str, Path], seed: int) -> list[Case]:
         cases.append(Case(f"{i:02d}_{kind}_{name}_{label}", kind, label, list(effs), sets,
                           equivalent, load, float(rng.uniform(*nz["sensor_noise_psd"])),
                           [float(abs(rng.uniform(*nz["clock_offset"]))) for _ in range(2)],
+                          [int(rng.integers(1, 2**31)) for _ in range(2)],
                           list(effs) if kind == "leave_one_out" else [], where))
     return cases
 
@@ -208,14 +210,16 @@ def _truth_rides(cases: list[Case], specs: dict[str, Path], book: dict, out: Pat
         e = book["elevators"][label]
         fit, held = _rides(spec, list(e["floors"]))
         variants = {}
-        for c in mine:
+        for c in mine:  # each ride its own seed, whichever cases run with it
             truth = [f"{k}={v!r}" for k, v in c.truth_sets.items()]
-            variants[f"{c.id}__fit"], variants[f"{c.id}__held"] = truth + fit, truth + held
+            for role, ride, sd in (("fit", fit, c.seeds[0]), ("held", held, c.seeds[1])):
+                variants[f"{c.id}__{role}"] = truth + ride + [f"car.seed={sd}",
+                                                              f"hoisting.seed={sd + 1}"]
         folder = out / "truth_rides" / label
         folder.mkdir(parents=True, exist_ok=True)
         study = {"name": f"gap_benchmark_truth_{label}", "bases": {label: str(spec)},
                  "variants": {"one_at_a_time": variants}, "directions": ["down"],
-                 "seeds": {"policy": "independent", "seed": seed}, "measures": ["kinematics"],
+                 "seeds": {"policy": "common", "seed": seed}, "measures": ["kinematics"],
                  "keep_series": True, "stop_time": float(e["stop"])}
         path = folder / "study.yaml"
         path.write_text(yaml.safe_dump(study, sort_keys=False), encoding="utf-8")
@@ -375,9 +379,9 @@ def gap_benchmark(out: Path, n_cases: int | None = None, seed: int | None = None
             rows.append({"case": c.id, "kind": c.kind, "failed": rides[c.id]["error"]})
             log(f"{c.id}: FAILED: {rides[c.id]['error']}")
             continue
-        recs = {role: _recording(path, specs[c.elevator], sets, folder / f"{role}.csv", c, s,
-                                 c.clock_offsets[k])
-                for k, (role, (path, s, sets)) in enumerate(sorted(rides[c.id].items()))}
+        recs = {role: _recording(path, specs[c.elevator], sets, folder / f"{role}.csv", c,
+                                 c.seeds[k] + 2, c.clock_offsets[k])  # the sensor's own seed
+                for k, (role, (path, _, sets)) in enumerate(sorted(rides[c.id].items()))}
         (folder / "truth.json").write_text(json.dumps(asdict(c), indent=1))
         t1 = time.perf_counter()
         try:

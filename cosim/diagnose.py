@@ -57,6 +57,7 @@ MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap b
 CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
 SHORTLIST = 3
 FIT_STEPS = 4  # runs per fitted severity at most
+FIT_STEPS_EACH = 2  # runs refining each parameter after a fit along the probe direction
 LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off, unless
 STRONG_SHRINK = 0.6  # it closes this much of the held-out gap (what it leaves is reported)
 REPLICAS = 2  # replicas per recording of each kind: other noise seeds; tolerances jittered
@@ -94,11 +95,11 @@ class Effect:
     bounds: dict[str, tuple[float, float]] = field(default_factory=dict)  # each one's a range
 
     def sets(self, a: float) -> dict[str, float]:
-        return {**self.fixed, **{p: n + a * (q - n) for p, (n, q) in self.params.items()}}
+        return {**self.fixed, **{p: float(n + a * (q - n)) for p, (n, q) in self.params.items()}}
 
     def sets_each(self, a: dict[str, float]) -> dict[str, float]:
         """Each parameter at its own a (those not given at neutral)."""
-        return {**self.fixed, **{p: n + a.get(p, 0.0) * (q - n)
+        return {**self.fixed, **{p: float(n + a.get(p, 0.0) * (q - n))  # not numpy's repr
                                  for p, (n, q) in self.params.items()}}
 
 
@@ -129,7 +130,7 @@ class Simulations:
             key = (str(rec.path), tuple(sorted(sets.items())), seed)
             keys.append(key)
             if key not in self._cache and key not in [k for k, _ in todo]:
-                over = rec.overrides + [f"{k}={v!r}" for k, v in sets.items()]
+                over = rec.overrides + [f"{k}={_text(v)}" for k, v in sets.items()]
                 name = f"run_{len(self._cache) + len(todo):03d}.csv"
                 todo.append((key, (str(self.spec), over, rec.stop, seed,
                                    str(self.out / "runs" / name))))
@@ -151,6 +152,11 @@ class Simulations:
             out.append(None if ride is None else _with_sensor(_aligned(rec.ride, ride), rec,
                                                               seed))
         return out
+
+
+def _text(v) -> str:
+    """An override's value as the spec reads it (numpy's repr, np.float64(0.1), it does not)."""
+    return repr(float(v)) if isinstance(v, (float, np.floating)) else repr(v)
 
 
 def _with_sensor(sim: Ride, rec: Recording, seed: int) -> Ride:
@@ -190,13 +196,17 @@ def _discrete(p: dict) -> bool:
     return isinstance(p["neutral"], int) and all(isinstance(b, int) for b in p["bounds"])
 
 
-def effects_from(catalogue: dict, spec, exclude: set[str], located: dict) -> list[Effect]:
+def effects_from(catalogue: dict, spec, exclude: set[str], located: dict,
+                 rides: set[str] | None = None) -> list[Effect]:
     """One fit space per effect: its continuous parameters moved together from neutral
     towards the probe; discrete ones stay neutral. `located`: a rail step's height and
-    channel from where the lateral gap is largest."""
+    channel from where the lateral gap is largest. `rides`: the kinds of ride recorded (an
+    effect whose `rides:` has none of them is left out)."""
     out = []
     for name, e in catalogue.items():
         if e.get("status") != "in the FMUs" or name in exclude:
+            continue
+        if rides is not None and e.get("rides") and not rides & set(e["rides"]):
             continue
         params, fixed = {}, {}
         for pname, p in (e.get("parameters") or {}).items():
@@ -369,6 +379,7 @@ class Diagnosis:
         self.log: list[str] = []
         self._ref: dict[tuple, Residual] = {}  # the nominal residuals by recordings
         self.tol_fit: list[Residual] = []  # the tolerance replicas' features (fitting)
+        self.stages: dict[str, int] = {}  # simulations per stage
 
     # -- gaps of a setting over a set of recordings --------------------------------------------
     def _gaps(self, recs: list[Recording], sets_list: list[dict], seed: int
@@ -410,6 +421,7 @@ class Diagnosis:
         self.h_j_floor, h_floor = _floor_of(h_floors, h_tol, self.h_white)
         j0, h_j0 = r0.chi(self.white), h0.chi(self.h_white)
         z = np.sqrt(self.white) * np.abs(r0.values)
+        stages = self.stages = {"nominal and floor": self.sims.count}
         result = {"fit": [r.label for r in fits], "held_out": [r.label for r in holds],
                   "split": self.split, "gap_before": r0.total(), "floor": floor,
                   "held_gap_before": h0.total(), "held_floor": h_floor,
@@ -420,11 +432,15 @@ class Diagnosis:
         if r0.total() < SIGNIFICANT * floor and h0.total() < SIGNIFICANT * h_floor and \
                 z.max() < MAX_Z:
             result.update(verdict="no significant gap", causes=[], ranking=[],
-                          simulations=self.sims.count, log=self.log)
+                          simulations=self.sims.count, simulations_by_stage=stages,
+                          log=self.log)
             return result
+        # full rides (four jerk phases each): effects that show only in others are not tried
+        normal = all(len(kinematics(r.ride)["phases"]) > 2 for r in fits + holds)
         effects = effects_from(self.catalogue, self.spec, self.exclude,
-                               self._locate(fits[0]))
+                               self._locate(fits[0]), {"normal ride"} if normal else None)
         ranking = sorted(self._screen(effects, r0, seed), key=lambda s: -s["predicted_shrink"])
+        self._stage("screening")
         short = [s for s in ranking if s["predicted_shrink"] > 0.15][:SHORTLIST]
         cands = [c for c in (self._fit(s["effect"], s, r0, {}, seed) for s in short) if c]
         if cands:  # a second effect on top of the best one
@@ -432,20 +448,29 @@ class Diagnosis:
             pair = self._second(best, ranking, r0, seed)
             if pair is not None:
                 cands.append(pair)
-        for c in cands:
+        self._stage("fits")
+        for c in cands:  # held out: those whose fit could name them (no run for the others)
+            if self._shrink_j(j0, c.fit_j) < MIN_SHRINK:
+                continue
             held = self._gaps(holds, [c.sets], seed)[0]
             if held is not None:
                 rh = self._res(holds, held, h0.keys)
                 c.held_gaps, c.held_j = [rh.total()], rh.chi(self.h_white)
                 c.held_z = _left_z(h0, rh, self.h_white)
                 c.held_where = _where(rh, self.h_white, 3)
+        self._stage("held out")
         result.update(self._verdict(cands, r0, h0, floor, h_floor, ranking))
         chosen = result.get("chosen")
         for c in cands if chosen else ():
             if list(c.effects) == chosen["effects"] and c.sets == chosen["parameters"]:
                 chosen["sigma"].update(self._tolerance_sigma(c, r0, seed))
-        result["simulations"] = self.sims.count
+        self._stage("the named cause's sd")
+        result.update(simulations=self.sims.count, simulations_by_stage=stages)
         return result
+
+    def _stage(self, name: str) -> None:
+        """The simulations a stage of the diagnosis ran (for the budget)."""
+        self.stages[name] = self.sims.count - sum(self.stages.values())
 
     def _tolerance_sigma(self, c: Candidate, r0: Residual, seed: int) -> dict[str, float]:
         """The named cause's sd with what its fit owes to the tolerances through the effect
@@ -467,7 +492,8 @@ class Diagnosis:
                 (self._res(self.fits, g0, r0.keys).values - r0.values)
             da = inv @ (c.jac.T @ (w * d))
             cov = cov + np.outer(da, da) / REPLICAS
-        return {p: scale * math.sqrt(max(cov[i, i], 0.0))
+        one = cov.shape[0] == 1  # along the probe direction: every parameter at one a
+        return {p: scale * math.sqrt(max(cov[0 if one else i, 0 if one else i], 0.0))
                 for i, (p, scale) in enumerate(c.jac_params.items())}
 
     def _shrink_j(self, j0: float, j1: float, held: bool = False) -> float:
@@ -531,9 +557,25 @@ class Diagnosis:
                 "channel": 1 if top["axis"] == "acc_y" else 0}
 
     def _screen(self, effects: list[Effect], r0: Residual, seed: int) -> list:
-        gaps = self._gaps(self.fits, [e.sets(1.0) for e in effects], seed)
+        """Each effect's probe and the shrink its best multiple predicts (linear). An effect
+        with two or more parameters that go either way from neutral (a tilt in x and y) is
+        probed a second time with every other one's sign flipped, if the first moved the
+        features by more than the floor, so opposite signs are within reach: both probes
+        give the Jacobian, the prediction a bounded fit of it."""
+        firsts = self._gaps(self.fits, [e.sets(1.0) for e in effects], seed)
+        flips = {}
+        for e, g in zip(effects, firsts):
+            signed = [p for p in e.params if e.bounds[p][0] < 0]
+            if g is None or len(signed) < 2:
+                continue
+            d = self._res(self.fits, g, r0.keys).values - r0.values
+            if float(np.mean(self.white * d ** 2)) >= self.j_floor:  # visible: worth a second
+                flips[e.name] = {p: (-1.0 if p in signed[1::2] else 1.0) for p in e.params}
+        named = [e for e in effects if e.name in flips]
+        seconds = dict(zip([e.name for e in named], self._gaps(
+            self.fits, [e.sets_each(flips[e.name]) for e in named], seed)))
         out, j0 = [], r0.chi(self.white)
-        for e, g in zip(effects, gaps):
+        for e, g in zip(effects, firsts):
             if g is None:
                 self.log.append(f"{e.name}: the probe did not run; left out")
                 continue
@@ -541,18 +583,42 @@ class Diagnosis:
             d = r1.values - r0.values
             a = best_scale(r0.values, d, self.white, e.lo, e.hi)
             pred = Residual(r0.keys, r0.values + a * d, r0.weights).chi(self.white)
-            out.append({"effect": e, "name": e.name, "probe": e.sets(1.0), "d": d,
-                        "probe_J": r1.chi(self.white), "a_linear": a,
-                        "predicted_shrink": self._shrink_j(j0, pred)})
+            row = {"effect": e, "name": e.name, "probe": e.sets(1.0), "d": d,
+                   "probe_J": r1.chi(self.white), "a_linear": a,
+                   "predicted_shrink": self._shrink_j(j0, pred)}
+            if seconds.get(e.name) is not None:
+                d2 = self._res(self.fits, seconds[e.name], r0.keys).values - r0.values
+                jac = _jacobian([np.ones(len(e.params)), list(flips[e.name].values())],
+                                [d, d2], len(e.params))
+                ab = _bounded_fit(jac, r0.values, self.white, e, list(e.params))
+                pred2 = Residual(r0.keys, r0.values + jac @ ab, r0.weights).chi(self.white)
+                row["jac"] = jac if len(e.params) == 2 else None  # all of it: for the fit
+                row["predicted_shrink"] = max(row["predicted_shrink"], self._shrink_j(j0, pred2))
+            out.append(row)
         return out
 
     def _fit(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
              ) -> Candidate | None:
         """The severity a of e (on top of `base`) minimising J on the fitting recordings:
         parabolic steps through the points known (a = 0: the base run, a = 1: the probe).
-        An effect of several parameters: each its own a (`_fit_each`)."""
-        if len(e.params) > 1:
-            return self._fit_each(e, screen, r0, base, seed)
+        An effect of several parameters: each its own a (`_fit_each`); where no run of that
+        beats the start (the features far from linear in them: a mode moved by a quarter of
+        its frequency), along the probe direction first and each one from there."""
+        if len(e.params) == 1:
+            return self._fit_line(e, screen, r0, base, seed)
+        each = self._fit_each(e, screen, r0, base, seed)
+        if each is not None:
+            return each
+        line = self._fit_line(e, screen, r0, base, seed)
+        if line is None:
+            return None
+        self.log.append(f"{e.name}: fitted along the probe direction, then each parameter")
+        refined = self._fit_each(e, screen, r0, base, seed, line)
+        return line if refined is None or refined.fit_j >= line.fit_j else refined
+
+    def _fit_line(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
+                  ) -> Candidate | None:
+        """All of e's parameters at one severity a: parabolic steps on J."""
         white = self.white
         pts: dict[float, Residual] = {0.0: r0}
         if not base:
@@ -581,40 +647,58 @@ class Diagnosis:
                          jac_params={p: abs(q - n) for p, (n, q) in e.params.items()},
                          cov=cov, res=pts[best])
 
-    def _fit_each(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
-                  ) -> Candidate | None:
-        """Every parameter of e its own severity: the features' Jacobian from one probe per
-        parameter (the last one, on the nominal, from the screening's all-at-once probe
-        less the others), bounded least squares on the whitened features, then steps with
-        the Jacobian updated by each run (Broyden); sd from the Jacobian and the scatter,
-        inflated by the excess J. A parameter that moves no feature stays neutral."""
+    def _fit_each(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int,
+                  start: Candidate | None = None) -> Candidate | None:
+        """Every parameter of e its own severity, from `start` (a fit along the probe
+        direction) or the nominal: the features' Jacobian (on the nominal: the screening's
+        two probes, or one probe per parameter with the last from the all-at-once probe less
+        the others; from `start`: a unit step per parameter), bounded least squares on the
+        whitened features, then steps with the Jacobian updated by each run (Broyden); sd
+        from the Jacobian and the scatter, inflated by the excess J. A parameter that moves
+        no feature stays where it started. None: no run better than the start."""
         white, names = self.white, list(e.params)
-        unit = [{p: 1.0} for p in (names if base else names[:-1])]
-        runs = self._gaps(self.fits, [{**base, **e.sets_each(u)} for u in unit], seed)
-        if any(g is None for g in runs):
-            return None
-        cols = [self._res(self.fits, g, r0.keys).values - r0.values for g in runs]
-        if not base:
-            cols.append(screen["d"] - np.sum(cols, axis=0))
-        jac = np.column_stack(cols)
+        a_start = np.full(len(names), start.severity[e.name] if start else 0.0)
+        r_start = start.res if start is not None and start.res is not None else r0
+        if start is None and not base and screen.get("jac") is not None:
+            jac = screen["jac"]
+        else:
+            if start is not None:  # a unit step each way the bounds allow
+                steps = [1.0 if a_start[i] + 1.0 <= e.bounds[p][1] else -1.0
+                         for i, p in enumerate(names)]
+                unit = [{**dict(zip(names, a_start)), p: a_start[i] + steps[i]}
+                        for i, p in enumerate(names)]
+            else:
+                steps = [1.0] * len(names)
+                unit = [{p: 1.0} for p in (names if base else names[:-1])]
+            runs = self._gaps(self.fits, [{**base, **e.sets_each(u)} for u in unit], seed)
+            if any(g is None for g in runs):
+                return None
+            cols = [(self._res(self.fits, g, r0.keys).values - r_start.values) / h
+                    for g, h in zip(runs, steps)]
+            if not base and start is None:
+                cols.append(screen["d"] - np.sum(cols, axis=0))
+            jac = np.column_stack(cols)
         live = np.flatnonzero(np.sum(white[:, None] * jac ** 2, axis=0) > 1e-9 * max(
             1.0, float(np.sum(white * r0.values ** 2))))
         if not len(live):
             return None
-        names, jac = [names[i] for i in live], jac[:, live]
+        fixed = {p: a_start[i] for i, p in enumerate(names) if i not in set(live)}
+        names, jac, a_start = [names[i] for i in live], jac[:, live], a_start[live]
         lo = np.array([e.bounds[p][0] for p in names])
         hi = np.array([e.bounds[p][1] for p in names])
         sw = np.sqrt(white)
-        pts = [(np.zeros(len(names)), r0)]
+        pts = [(a_start, r_start)]
         best = 0
-        for _ in range(FIT_STEPS):
+        for _ in range(FIT_STEPS if start is None else FIT_STEPS_EACH):
             a0, rb = pts[best]
             step = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(lo - a0, hi - a0))
             a = np.clip(a0 + step.x, lo, hi)
             if any(np.allclose(a, p, atol=1e-3) for p, _ in pts):
                 break
-            g = self._gaps(self.fits, [{**base, **e.sets_each(dict(zip(names, a)))}], seed)[0]
+            g = self._gaps(self.fits, [{**base, **e.sets_each({**fixed, **dict(zip(names, a))})}],
+                           seed)[0]
             if g is None:
+                self.log.append(f"{e.name}: a run failed ({self.sims.errors[-1]}); fit stopped")
                 break
             r = self._res(self.fits, g, r0.keys)
             da, dr = a - a0, r.values - rb.values - jac @ (a - a0)
@@ -630,7 +714,7 @@ class Diagnosis:
               for i, p in enumerate(names)}
         earlier = tuple(base.get("__effects__", ()))
         sets = {**{k: v for k, v in base.items() if k != "__effects__"},
-                **e.sets_each(dict(zip(names, a)))}
+                **e.sets_each({**fixed, **dict(zip(names, a))})}
         return Candidate((*earlier, e.name), sets, {e.name: float(np.mean(a))}, sd, r.total(),
                          fit_j=r.chi(white), jac=jac, cov=cov, res=r,
                          jac_params={p: abs(e.params[p][1] - e.params[p][0]) for p in names})
@@ -718,6 +802,24 @@ class Diagnosis:
         ca = self.catalogue.get(a, {}).get("confusable") or {}
         cb = self.catalogue.get(b, {}).get("confusable") or {}
         return b in ca or a in cb
+
+
+def _jacobian(probes: list, changes: list[np.ndarray], n: int) -> np.ndarray:
+    """The features' Jacobian in n severities from probes (their severity vectors) and the
+    feature changes they made: least squares (exact for n probes; fewer: the minimum-norm
+    one, which spreads a change over the parameters the probes moved together)."""
+    a = np.array(probes, dtype=float)
+    return np.column_stack(changes) @ np.linalg.pinv(a).T if len(changes) else \
+        np.zeros((0, n))
+
+
+def _bounded_fit(jac: np.ndarray, r0: np.ndarray, white: np.ndarray, e: Effect,
+                 names: list[str]) -> np.ndarray:
+    """The severities within each one's bounds minimising the whitened |r0 + jac a|^2."""
+    sw = np.sqrt(white)
+    lo = np.array([e.bounds[p][0] for p in names])
+    hi = np.array([e.bounds[p][1] for p in names])
+    return lsq_linear(sw[:, None] * jac, -sw * r0, bounds=(lo, hi)).x
 
 
 def _left_z(before: Residual, after: Residual, white: np.ndarray) -> float:

@@ -138,8 +138,10 @@ def _html(d: Diagnosis, result: dict, figures: bool) -> str:
         f"<tr><td>{html.escape(' + '.join(c['effects']))}</td><td>"
         + html.escape(", ".join(f"{k} = {v:.4g} ± {c['sigma'].get(k, math.nan):.2g}"
                                 for k, v in c["parameters"].items() if k in c["sigma"]))
-        + f"</td><td>{100 * c['fit_shrink']:.0f} %</td><td>{100 * c['held_shrink']:.0f} %"
-          "</td></tr>" for c in result.get("candidates", []))
+        + f"</td><td>{100 * c['fit_shrink']:.0f} %</td><td>"
+        + ("not run (fit shrink too small)" if math.isnan(c["held_shrink"]) else
+           f"{100 * c['held_shrink']:.0f} %") + "</td></tr>"
+        for c in result.get("candidates", []))
     where = "".join(f"<li>{html.escape('/'.join(map(str, w['where'])))}: "
                     f"{w['value']:+.2f} ({100 * w['share']:.0f} %)</li>"
                     for w in result["where"])

@@ -9,6 +9,7 @@ from .yamlsrc import YamlError, load_yaml, plain
 CATALOGUE = Path(__file__).resolve().parent.parent / "system_specs" / "effects.yaml"
 _KEYS = {"what", "status", "parameters", "signature", "observability", "confusable"}
 STATUS = ("in the FMUs", "to build")
+RIDES = ("normal ride", "buffer run", "emergency stop", "brake test")  # `rides:`, optional
 
 
 def load_catalogue(path: Path = CATALOGUE) -> dict[str, dict]:
@@ -32,6 +33,10 @@ def load_catalogue(path: Path = CATALOGUE) -> dict[str, dict]:
         if e.get("status") not in STATUS:
             problems.append(f"{where}: effects.{name}.status: {e.get('status')!r} (valid: "
                             f"{', '.join(STATUS)})")
+        bad = [r for r in e.get("rides") or RIDES if r not in RIDES]
+        if bad:
+            problems.append(f"{where}: effects.{name}.rides: {bad} (valid: "
+                            f"{', '.join(RIDES)}; left out: all of them)")
         for other in e.get("confusable") or {}:
             if other not in effects and other != "guide_shoe_stiffness":
                 problems.append(f"{where}: effects.{name}.confusable: no effect {other!r}")

@@ -420,13 +420,21 @@ def summarise(rows: list[dict]) -> dict:
 
     eff = [r for r in rows if r["kind"] in ("effect", "pair")]
     shrinks = [r["held_shrink"] for r in eff if r.get("held_shrink") is not None]
+    # the issue's cases: an effect at a severity whose gap is 3 x the floor or more (below
+    # it, a case is reported, not scored); null, outside, leave-one-out cases all count
+    scored = [r for r in rows if r["kind"] not in ("effect", "pair") or
+              r["J_ratio"] >= OBSERVABLE]
     return {
         "n": len(rows), "kinds": {k: sum(r["kind"] == k for r in rows) for k in KINDS},
-        "top1": share(r["top1"] for r in rows),
-        "top1_effects": share(r["top1"] for r in eff),
-        "top3_effects": share(r.get("top3") for r in eff),
+        "n_scored": len(scored),
+        "top1": share(r["top1"] for r in scored),
+        "top1_all": share(r["top1"] for r in rows),
+        "top1_effects": share(r["top1"] for r in eff if r in scored),
+        "top1_effects_all": share(r["top1"] for r in eff),
+        "top3_effects": share(r.get("top3") for r in eff if r in scored),
         "median_held_shrink": statistics.median(shrinks) if shrinks else math.nan,
         "within_2sd": share(r.get("within_2sd") for r in eff),
+        "effects_covered": _covered(scored),
         "localised": share(r.get("localised") for r in rows if "localised" in r),
         "false_attributions": {k: sum(bool(r.get("false_attribution")) for r in rows
                                       if r["kind"] == k) for k in ("null", "outside",
@@ -439,6 +447,15 @@ def summarise(rows: list[dict]) -> dict:
         "max_seconds": max((r["seconds"] for r in rows), default=0.0), "failed": failed}
 
 
+def _covered(scored: list[dict]) -> dict[str, int]:
+    """How many scored (observable) cases each effect has."""
+    out: dict[str, int] = {}
+    for r in scored:
+        for e in r["truth"] if r["kind"] in ("effect", "pair") else ():
+            out[e] = out.get(e, 0) + 1
+    return dict(sorted(out.items()))
+
+
 def _line(r: dict) -> str:
     shrink = "" if r.get("held_shrink") is None else f", held-out shrink {r['held_shrink']:.2f}"
     return (f"{r['case']:48} {'right' if r['top1'] else 'WRONG'}: {r['verdict']!r} "
@@ -449,8 +466,11 @@ def _line(r: dict) -> str:
 def headline(s: dict) -> str:
     def pct(x):
         return "-" if x != x else f"{100 * x:.0f} %"
-    return (f"{s['n']} cases: top-1 {pct(s['top1'])} (effects {pct(s['top1_effects'])}, "
-            f"top-3 {pct(s['top3_effects'])}), median held-out shrink "
+    return (f"{s['n']} cases, {s['n_scored']} scored (the effect cases whose gap is "
+            f"{OBSERVABLE:g} x the floor or more, and every null, outside and leave-one-out "
+            f"case): top-1 {pct(s['top1'])} (effects {pct(s['top1_effects'])}, top-3 "
+            f"{pct(s['top3_effects'])}; all {s['n']} cases {pct(s['top1_all'])}, their effects "
+            f"{pct(s['top1_effects_all'])}), median held-out shrink "
             f"{pct(s['median_held_shrink'])}, truth within 2 sd {pct(s['within_2sd'])}, "
             f"localised {pct(s['localised'])}, false attributions {s['false_attributions']}, "
             f"median {s['median_simulations']} simulations and {s['median_seconds']:.0f} s a "
@@ -463,7 +483,9 @@ def markdown(s: dict) -> str:
              "| target | met |", "|---|---|"]
     for k, v in TARGETS.items():
         lines.append(f"| {k} >= {v} | {s[k]:.2f}: {'yes' if s[k] >= v else 'no'} |")
-    lines += ["", "| case | truth | verdict | right | J / floor | held-out shrink | 2 sd | "
+    lines += ["", "Scored cases per effect: " + (", ".join(
+        f"{k} {v}" for k, v in s["effects_covered"].items()) or "none"), ""]
+    lines += ["| case | truth | verdict | right | J / floor | held-out shrink | 2 sd | "
               "sims | s |", "|---|---|---|---|---|---|---|---|---|"]
     for r in s["cases"]:
         if "failed" in r:
@@ -471,7 +493,9 @@ def markdown(s: dict) -> str:
                          "| - |")
             continue
         hs = "-" if r.get("held_shrink") is None else f"{r['held_shrink']:.2f}"
+        weak = r["kind"] in ("effect", "pair") and r["J_ratio"] < OBSERVABLE
         lines.append(f"| {r['case']} | {' + '.join(r['truth']) or '-'} | {r['verdict']} | "
-                     f"{'yes' if r['top1'] else 'no'} | {r['J_ratio']:.1f} | {hs} | "
+                     f"{'yes' if r['top1'] else 'no'} | {r['J_ratio']:.1f}"
+                     f"{' (not scored)' if weak else ''} | {hs} | "
                      f"{r.get('within_2sd', '-')} | {r['simulations']} | {r['seconds']:.0f} |")
     return "\n".join(lines) + "\n"

@@ -5,14 +5,16 @@
 # signature is checked in tests/test_effects.py.
 # parameters: spec parameter (component.parameter or constants.name) -> unit, neutral value,
 # bounds. signature: where it shows. observability: what makes it visible; confusable: what
-# else looks like it, and what tells them apart.
+# else looks like it, and what tells them apart. rides (optional): the only kinds of ride
+# that can show it (normal ride, buffer run, emergency stop, brake test; default all).
 # tolerances: what the nominal model cannot know better (1 sd, relative), with its reason:
 # the diagnosis jitters them in its replicate runs, so a gap they explain is no gap.
 tolerances:
   constants.body_mass: 0.02       # car body and door weighed at delivery, not as fitted
   constants.sling_mass: 0.02
   constants.cwt_mass: 0.01        # filled to balance, weighed by the installer
-  constants.sheave_inertia: 0.1   # rotor and sheave: a datasheet figure; ropes turn with it
+  hoisting.sheave_inertia: 0.1    # rotor and sheave: a datasheet figure; ropes turn with it
+                                  # (the machine's: the drive's speed loop keeps its setting)
   constants.rope_EA: 0.03         # rope modulus: a catalogue range
   car.pad_stiffness: 0.05         # rubber isolation pads
   car.shoe_kx: 0.05               # roller guide shoes' springs
@@ -146,6 +148,7 @@ effects:
     signature: "buffer runs and emergency stops: the stop distance and the rebound; the static
       brake test at 125 % load: one pad (350 N.m) lets the car sink, two hold it"
     observability: buffer run, emergency stop or static brake test with position and velocity
+    rides: [buffer run, emergency stop, brake test]   # the diagnosis does not try it on others
     confusable: {}
   load_imbalance:
     what: The in-car load sits off centre, tilting the car and preloading the shoes.

@@ -42,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy.optimize import lsq_linear
+from scipy.signal import welch
 
 from .analysis import AXES, kinematics
 from .effects import load_catalogue, load_tolerances
@@ -172,14 +173,21 @@ def _with_sensor(sim: Ride, rec: Recording, seed: int) -> Ride:
 
 def sensor_noise(measured: Ride, sim: Ride) -> dict[str, float]:
     """Per axis, the white noise (sd, m/s^2) the recording has beyond the model at
-    standstill before the ride: sensor and measuring chain, not the elevator."""
+    standstill before the ride: sensor and measuring chain, not the elevator. The median
+    over frequency of the two spectra's difference: white noise lifts every bin alike, the
+    car's own modes at standstill (a floor mode excited by the motor's noise) only a few,
+    and their random level would swamp a difference of variances."""
     start = kinematics(measured)["figures"]["start_s"] - 0.2
     out = {}
     for axis in AXES:
         m, s = (measured.t > 0.1) & (measured.t < start), (sim.t > 0.1) & (sim.t < start)
         if m.sum() < 100 or s.sum() < 100:
             continue
-        extra = float(np.var(measured[axis][m]) - np.var(sim[axis][s]))
+        n = int(min(256, m.sum(), s.sum()))
+        _, pm = welch(measured[axis][m], measured.fs, nperseg=n)
+        _, ps = welch(sim[axis][s], sim.fs, nperseg=n)
+        k = min(len(pm), len(ps))
+        extra = float(np.median(pm[:k] - ps[:k])) * 0.5 * measured.fs  # one-sided PSD
         if extra > 0:
             out[axis] = math.sqrt(extra)
     return out

@@ -56,6 +56,7 @@ MIN_SHRINK = 0.4  # held-out shrink a named cause must reach
 SIGNIFICANT = 1.3  # G below this multiple of its floor (and no feature beyond MAX_Z): no gap
 MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap by itself
 CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
+SEPARATED = 25.0  # ... unless their held-out chi-square differs by more (5 sd of one feature)
 SHORTLIST = 3
 FIT_STEPS = 4  # runs per fitted severity at most
 FIT_STEPS_EACH = 2  # runs refining each parameter after a fit along the probe direction
@@ -797,8 +798,13 @@ class Diagnosis:
                     "ranking": screen, "log": self.log}
         top = named[0]
         causes = list(top["effects"])
-        for other in named[1:]:  # confusable effects that do as well are named with it
-            if len(other["effects"]) == 1 and len(causes) == 1 and \
+        # confusable effects that do as well are named with it, unless the held-out features
+        # tell them apart: their chi-square difference (the features' count times the J
+        # difference, deflated by the excess J the better one leaves) beyond SEPARATED
+        excess = max(1.0, top["held_J"] / self.h_j_floor)
+        for other in named[1:]:
+            apart = len(h0.keys) * abs(other["held_J"] - top["held_J"]) / excess
+            if len(other["effects"]) == 1 and len(causes) == 1 and apart < SEPARATED and \
                     abs(other["held_shrink"] - top["held_shrink"]) < CONFUSED and \
                     self._confusable(causes[0], other["effects"][0]):
                 causes.append(other["effects"][0])

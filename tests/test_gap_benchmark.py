@@ -29,13 +29,14 @@ def test_three_fixed_cases_get_their_verdicts(bench):
     rows = {r["case"]: r for r in s["cases"]}
     assert set(rows) == set(FIXED)
     slot = rows[FIXED[0]]
-    assert slot["named"] == ["slot_torque_ripple"] and slot["top1"], slot["verdict"]
+    # named first (the supply ripple, confusable with it, may be named beside it where the
+    # held-out features do not tell them apart: right by class, as the issue scores it)
+    assert slot["named"][0] == "slot_torque_ripple" and slot["top1"], slot["verdict"]
     fitted, sd, true = slot["fitted"]["drive.ripple_slot"]
     # the truth's cogging has a second harmonic (15 %) and reaches the car through the
     # truth's ropes and pulleys, whose inertia our hoisting lacks (10 % of the sheave's):
-    # its acc_z per N.m is up to 20 % below ours, so the fit lands within 25 % (the sd does
-    # not cover that bias: see the benchmark's 2 sd figure in the session note)
-    assert abs(fitted - true) <= 0.25 * true, (fitted, sd, true)
+    # its acc_z per N.m may sit up to 15 % below ours (seen here: 23.1 for 23.9 N.m)
+    assert abs(fitted - true) <= 0.15 * true, (fitted, sd, true)
     assert slot["held_shrink"] >= 0.5
     assert rows[FIXED[1]]["verdict"] == "no significant gap"
     outside = rows[FIXED[2]]

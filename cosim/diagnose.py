@@ -58,7 +58,9 @@ MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap b
 CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
 SEPARATED = 25.0  # ... unless their held-out chi-square differs by more (5 sd of one feature)
 SHORTLIST = 3
+PAIR_SHARE = 0.15  # a second effect must be predicted to close this share of the whole gap
 FIT_STEPS = 4  # runs per fitted severity at most
+FLIP_GAIN = 0.2  # a second, sign-flipped probe where it could predict this much more shrink
 FIT_STEPS_EACH = 2  # runs refining each parameter after a fit along the probe direction
 LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off, unless
 STRONG_SHRINK = 0.6  # it closes this much of the held-out gap (what it leaves is reported)
@@ -355,6 +357,7 @@ class Candidate:
     jac_params: dict[str, float] = field(default_factory=dict)  # their parameters' scales
     cov: np.ndarray | None = None  # the severities' covariance
     res: Residual | None = None  # the fitted features
+    held_res: Residual | None = None  # the held-out features with it
 
 
 def load_recordings(spec: Path, paths: list[Path], sets: list[str], prefix: str
@@ -452,9 +455,11 @@ class Diagnosis:
         self._stage("screening")
         short = [s for s in ranking if s["predicted_shrink"] > 0.15][:SHORTLIST]
         cands = [c for c in (self._fit(s["effect"], s, r0, {}, seed) for s in short) if c]
-        if cands:  # a second effect on top of the best one
+        if cands:  # a second effect on top of the best one, where it leaves a gap
             best = min(cands, key=lambda c: c.fit_j)
-            pair = self._second(best, ranking, r0, seed)
+            left = best.res is None or best.res.total() >= SIGNIFICANT * floor or \
+                float(np.max(np.sqrt(self.white) * np.abs(best.res.values))) >= MAX_Z
+            pair = self._second(best, ranking, r0, seed) if left else None
             if pair is not None:
                 cands.append(pair)
         self._stage("fits")
@@ -464,7 +469,7 @@ class Diagnosis:
             held = self._gaps(holds, [c.sets], seed)[0]
             if held is not None:
                 rh = self._res(holds, held, h0.keys)
-                c.held_gaps, c.held_j = [rh.total()], rh.chi(self.h_white)
+                c.held_gaps, c.held_j, c.held_res = [rh.total()], rh.chi(self.h_white), rh
                 c.held_z = _left_z(h0, rh, self.h_white)
                 c.held_where = _where(rh, self.h_white, 3)
         self._stage("held out")
@@ -473,6 +478,10 @@ class Diagnosis:
         for c in cands if chosen else ():
             if list(c.effects) == chosen["effects"] and c.sets == chosen["parameters"]:
                 chosen["sigma"].update(self._tolerance_sigma(c, r0, seed))
+                t, spread = self._held_spread(c, h0)
+                chosen["held_out_multiple"] = t
+                chosen["sigma"].update({p: math.hypot(chosen["sigma"][p], v)
+                                        for p, v in spread.items() if p in chosen["sigma"]})
         self._stage("the named cause's sd")
         result.update(simulations=self.sims.count, simulations_by_stage=stages)
         return result
@@ -504,6 +513,24 @@ class Diagnosis:
         one = cov.shape[0] == 1  # along the probe direction: every parameter at one a
         return {p: scale * math.sqrt(max(cov[0 if one else i, 0 if one else i], 0.0))
                 for i, (p, scale) in enumerate(c.jac_params.items())}
+
+    def _held_spread(self, c: Candidate, h0: Residual) -> tuple[float, dict[str, float]]:
+        """What the held-out recordings say of the fit: the best multiple t of the fitted
+        change along its own direction on them (a secant through the nominal and the fit:
+        no run). Two estimates of one severity, 1 and t: their spread, |1 - t| |theta -
+        neutral| / sqrt(2), is the sd the rides' own disagreement gives (the model's
+        structure and the rides' conditions, which the features' scatter does not hold)."""
+        if c.held_res is None:
+            return math.nan, {}
+        d, w = c.held_res.values - h0.values, self.h_white
+        den = float(np.sum(w * d * d))
+        if den <= 0:
+            return math.nan, {}
+        t = 1.0 - float(np.sum(w * c.held_res.values * d)) / den
+        neutral = {p: float(q["neutral"]) for name in c.effects
+                   for p, q in (self.catalogue[name].get("parameters") or {}).items()}
+        return t, {p: abs(1.0 - t) * abs(c.sets[p] - neutral[p]) / math.sqrt(2.0)
+                   for p in c.sigma if p in neutral and p in c.sets}
 
     def _shrink_j(self, j0: float, j1: float, held: bool = False) -> float:
         return shrink(j0, j1, self.h_j_floor if held else self.j_floor)
@@ -568,22 +595,28 @@ class Diagnosis:
     def _screen(self, effects: list[Effect], r0: Residual, seed: int) -> list:
         """Each effect's probe and the shrink its best multiple predicts (linear). An effect
         with two or more parameters that go either way from neutral (a tilt in x and y) is
-        probed a second time with every other one's sign flipped, if the first moved the
-        features by more than the floor, so opposite signs are within reach: both probes
-        give the Jacobian, the prediction a bounded fit of it."""
+        probed a second time with every other one's sign flipped where that could gain
+        (the first probe's prediction with every feature's sign free beats it by FLIP_GAIN),
+        so opposite signs are within reach: both probes give the Jacobian, the prediction a
+        bounded fit of it."""
         firsts = self._gaps(self.fits, [e.sets(1.0) for e in effects], seed)
-        flips = {}
+        flips, w, j0 = {}, self.white, r0.chi(self.white)
         for e, g in zip(effects, firsts):
             signed = [p for p in e.params if e.bounds[p][0] < 0]
             if g is None or len(signed) < 2:
                 continue
             d = self._res(self.fits, g, r0.keys).values - r0.values
-            if float(np.mean(self.white * d ** 2)) >= self.j_floor:  # visible: worth a second
+            a = best_scale(r0.values, d, w, e.lo, e.hi)
+            signs = self._shrink_j(j0, float(np.mean(w * (r0.values + a * d) ** 2)))
+            # with every feature's sign free, the probe's best: what a flip could reach
+            free = j0 - float(np.sum(w * np.abs(r0.values * d))) ** 2 / max(
+                float(np.sum(w * d * d)), 1e-300) / len(d)
+            if self._shrink_j(j0, free) >= signs + FLIP_GAIN:
                 flips[e.name] = {p: (-1.0 if p in signed[1::2] else 1.0) for p in e.params}
         named = [e for e in effects if e.name in flips]
         seconds = dict(zip([e.name for e in named], self._gaps(
             self.fits, [e.sets_each(flips[e.name]) for e in named], seed)))
-        out, j0 = [], r0.chi(self.white)
+        out = []
         for e, g in zip(effects, firsts):
             if g is None:
                 self.log.append(f"{e.name}: the probe did not run; left out")
@@ -757,8 +790,9 @@ class Diagnosis:
         if not options:
             return None
         gain, s, a = max(options, key=lambda o: o[0])
-        if gain < 0.25:
-            return None
+        if gain < 0.25 or gain * (j_a - self.j_floor) < PAIR_SHARE * (r0.chi(self.white) -
+                                                                   self.j_floor):
+            return None  # it would close too little of what is left, or of the whole gap
         base = {**best.sets, "__effects__": best.effects}
         c = self._fit(s["effect"], {**s, "a_linear": a}, r_a, base, seed)
         if c is None or c.fit_j > j_a - 0.25 * (j_a - self.j_floor):

@@ -147,7 +147,11 @@ def _values(exprs: dict, vals: dict) -> dict[str, float]:
 
 
 def make_cases(book: dict, specs: dict[str, Path], seed: int) -> list[Case]:
-    cases = []
+    """The cases of `_plan`, each drawn from its own generator (seed, index). A leave-one-out
+    case leaves out the true effect's class: it and the effects the catalogue calls
+    confusable with it (the issue scores those as one; with a twin left in, naming the twin
+    is the class, not "unexplained")."""
+    cases, classes = [], _classes(load_catalogue())
     for i, (kind, effs, label) in enumerate(_plan(book)):
         rng = np.random.default_rng([seed, i])
         sets, equivalent, where = {}, {}, {}
@@ -178,7 +182,8 @@ def make_cases(book: dict, specs: dict[str, Path], seed: int) -> list[Case]:
                           equivalent, load, float(rng.uniform(*nz["sensor_noise_psd"])),
                           [float(abs(rng.uniform(*nz["clock_offset"]))) for _ in range(2)],
                           [int(rng.integers(1, 2**31)) for _ in range(2)],
-                          list(effs) if kind == "leave_one_out" else [], where))
+                          sorted(set().union(*(classes.get(e, {e}) for e in effs)))
+                          if kind == "leave_one_out" else [], where))
     return cases
 
 

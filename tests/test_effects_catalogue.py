@@ -4,10 +4,11 @@ Elevator 1 spec's value (so the neutral run is the nominal run)."""
 
 from __future__ import annotations
 
+import pytest
 from elevator_helpers import SPECS
 
 from cosim import build_plan, load_spec
-from cosim.effects import load_catalogue
+from cosim.effects import CATALOGUE, load_catalogue
 
 REQUIRED = {"rail_misalignment", "rail_joint_step", "sheave_eccentricity",
             "supply_torque_ripple", "slot_torque_ripple", "rope_stiffness", "floor_mode",
@@ -36,3 +37,15 @@ def test_catalogue_names_and_neutral_values():
             var = plan.infos[comp].variables[key]
             value = spec.components[comp].parameters.get(key, var.start)
             assert float(value) == float(d["neutral"]), (name, param, value)
+
+
+def test_a_wrong_ride_kind_is_named_with_what_is_valid(tmp_path):
+    text = CATALOGUE.read_text(encoding="utf-8").replace(
+        "rides: [buffer run, emergency stop, brake test]", "rides: [buffer run, lift test]")
+    bad = tmp_path / "effects.yaml"
+    bad.write_text(text, encoding="utf-8")
+    with pytest.raises(ValueError, match=r"effects\.brake_torque\.rides: \['lift test'\] "
+                                         r"\(valid: normal ride, buffer run"):
+        load_catalogue(bad)
+    assert load_catalogue()["brake_torque"]["rides"] == ["buffer run", "emergency stop",
+                                                        "brake test"]

@@ -6,26 +6,32 @@ how far adding it closes the gap, checked on recordings the fit did not see.
    (the catalogue's `tolerances:`): the gap G, its floor, and each feature's scatter (the
    seeds' pooled per recording, channel and measure; the tolerances' per feature:
    `whitening`). J is the mean square of the features in units of that scatter. The
-   recording's own white noise beyond the model's at standstill (its sensor) is added to
-   every simulated ride. With no held-out recording, the fit uses
+   recording's own white noise beyond the model's at standstill (its sensor: `sensor_noise`)
+   is added to every simulated ride. With no held-out recording, the fit uses
    the first part of each ride and the check the second (`gap.PARTS`), and it says so.
 2. Screening: each catalogue effect (status "in the FMUs", not excluded) is simulated once
    at a probe severity (a quarter of the way from its neutral value to its upper bound; a
    rail step at the height where the lateral gap is largest), with the nominal run's noise
    (common random numbers). Its change of the features d is a finite-difference
    sensitivity; the best scaling of d against the residual r0 predicts the shrink of J.
+   Signed multi-parameter effects get a second probe with alternate signs where signs
+   could gain (FLIP_GAIN); effects whose catalogue `rides:` excludes normal rides are not
+   tried on normal rides.
 3. Fit: for the shortlist, the severity a of each parameter, theta = neutral + a (probe -
    neutral), within the bounds: one parameter by parabolic steps on J (the nominal and
    probe runs are the first points), several by bounded least squares on the features'
-   Jacobian (a probe per parameter), updated by each run; sd from the features' slopes
-   and their scatter, inflated by the excess J the fit leaves.
-4. Two effects: the effect that best explains what the best one leaves (greedy forward),
-   fitted on top of it.
-5. Held out: every fitted candidate is run on the held-out recordings; a cause is named only
+   Jacobian (a probe per parameter), updated by each run, or (where that finds nothing)
+   along the probe direction first; sd from the features' slopes and their scatter,
+   inflated by the excess J the fit leaves; the named cause's also from the tolerances and
+   the held-out rides' own estimate (`_held_spread`).
+4. Two effects: where the best leaves a significant gap, the effect that best explains
+   what it leaves (greedy forward; PAIR_SHARE of the whole gap), fitted on top of it.
+5. Held out: every fitted candidate whose fit shrink reaches MIN_SHRINK is run on the
+   held-out recordings; a cause is named only
    where J shrinks by MIN_SHRINK there and on the fit, leaving no feature it moves LEFT_Z
    scatters off (`_left_z`) unless it closes STRONG_SHRINK of the held-out gap (then the
    verdict says what it leaves). Confusable effects (catalogue) within CONFUSED of each other
-   are named together.
+   are named together, unless the held-out chi-square tells them apart (SEPARATED).
    No such effect: "unexplained", with where the gap lies; G within SIGNIFICANT x its floor
    and no feature MAX_Z scatters off: "no significant gap".
 """

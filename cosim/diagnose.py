@@ -140,7 +140,8 @@ class Simulations:
             key = (str(rec.path), tuple(sorted(sets.items())), seed)
             keys.append(key)
             if key not in self._cache and key not in [k for k, _ in todo]:
-                over = rec.overrides + [f"{k}={_text(v)}" for k, v in sets.items()]
+                over = rec.overrides + [f"{k}={_text(v)}" for k, v in sets.items()
+                                        if not k.startswith("__")]  # not a parameter
                 name = f"run_{len(self._cache) + len(todo):03d}.csv"
                 todo.append((key, (str(self.spec), over, rec.stop, seed,
                                    str(self.out / "runs" / name))))

@@ -25,7 +25,8 @@ how far adding it closes the gap, checked on recordings the fit did not see.
    inflated by the excess J the fit leaves; the named cause's also from the tolerances and
    the held-out rides' own estimate (`_held_spread`).
 4. Two effects: where the best leaves a significant gap, the effect that best explains
-   what it leaves (greedy forward; PAIR_SHARE of the whole gap), fitted on top of it.
+   what it leaves (greedy forward; predicted to close PAIR_CLOSES floors of J), fitted on
+   top of it.
 5. Held out: every fitted candidate whose fit shrink reaches MIN_SHRINK is run on the
    held-out recordings; a cause is named only
    where J shrinks by MIN_SHRINK there and on the fit, leaving no feature it moves LEFT_Z
@@ -64,12 +65,12 @@ MAX_Z = 6.0  # a feature this many replicate scatters off is a significant gap b
 CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are named together
 SEPARATED = 25.0  # ... unless their held-out chi-square differs by more (5 sd of one feature)
 SHORTLIST = 3
-PAIR_SHARE = 0.15  # a second effect must be predicted to close this share of the whole gap
+PAIR_CLOSES = 1.0  # a second effect must be predicted to close this many floors of J
 FIT_STEPS = 4  # runs per fitted severity at most
 FLIP_GAIN = 0.2  # a second, sign-flipped probe where it could predict this much more shrink
 FIT_STEPS_EACH = 2  # runs refining each parameter after a fit along the probe direction
 LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off, unless
-STRONG_SHRINK = 0.6  # it closes this much of the held-out gap (what it leaves is reported)
+STRONG_SHRINK = 0.9  # it closes this much of the held-out gap (what it leaves is reported)
 REPLICAS = 2  # replicas per recording of each kind: other noise seeds; tolerances jittered
 # the least scatter a feature kind is given: 0.5 % of a kinematic channel's RMS, but 8 % of
 # the motor torque's (friction and losses the model lacks, the drive's torque estimate: a
@@ -797,9 +798,11 @@ class Diagnosis:
         if not options:
             return None
         gain, s, a = max(options, key=lambda o: o[0])
-        if gain < 0.25 or gain * (j_a - self.j_floor) < PAIR_SHARE * (r0.chi(self.white) -
-                                                                   self.j_floor):
-            return None  # it would close too little of what is left, or of the whole gap
+        self.log.append(f"second effect on {best.effects[-1]} (its J {j_a / self.j_floor:.1f} x "
+                        f"floor): " + ", ".join(f"{o[1]['name']} {o[0]:.2f}" for o in
+                                                sorted(options, key=lambda o: -o[0])[:3]))
+        if gain < 0.25 or gain * (j_a - self.j_floor) < PAIR_CLOSES * self.j_floor:
+            return None  # it would close too little of what is left, or less than a floor
         base = {**best.sets, "__effects__": best.effects}
         c = self._fit(s["effect"], {**s, "a_linear": a}, r_a, base, seed)
         if c is None or c.fit_j > j_a - 0.25 * (j_a - self.j_floor):

@@ -10,9 +10,10 @@ per channel and per ride phase (each ride's own phases, matched by name):
   amplitude log-ratio, like the others); weight 4;
 - `travel`: ln of the ratio of band RMS of acc_z over the distance travelled (resampled on
   the car's travel while it moves at 20 % of its top speed or more), in twelfth-octave
-  bands of 8 to 128 cycles per metre: what is locked to the sheave's turning (its orders,
-  1.87 cycles per metre each at 2:1 and r = 0.17 m) keeps its line while the speed changes,
-  and two machine orders 10 % apart fall in different bands; weight 0.5;
+  bands of 8 to 128 cycles per metre, up to the time bands' top at the top speed: what is
+  locked to the sheave's turning (its orders, 1.87 cycles per metre each at 2:1 and
+  r = 0.17 m) keeps its line while the speed changes, and two machine orders 10 % apart
+  fall in different bands; weight 0.5;
 - `mean`: the lateral (x, y) mean at standstill before the ride, the difference in units of
   10 mg (a tilted sensor or car leans gravity into it); weight 2;
 - kinematic channels (position, velocity, motor_torque, where both rides have them): the RMS
@@ -159,7 +160,7 @@ def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
                 WEIGHTS["lsd"])
     # vertical content locked to the travel (the sheave's orders): lateral content at 8
     # cycles per metre and up is the car's modes under noise, smeared by the speed
-    for c, value in (_travel_bands(a, b, ka, kb, "acc_z") if part is None else {}).items():
+    for c, value in (_travel_bands(a, b, ka, kb, "acc_z", hi) if part is None else {}).items():
         put(("acc_z", "moving", f"travel_{c:.3g}/m"), value, WEIGHTS["travel"])
     for axis in ("acc_x", "acc_y") if part in (None, "first") else ():
         # the lateral mean at standstill before the ride: a tilt (sensor or car) as gravity
@@ -203,14 +204,18 @@ def _travel_psd(ride: Ride, kin: dict, axis: str) -> tuple[np.ndarray, np.ndarra
     return welch(y - y.mean(), fs=1.0 / TRAVEL_STEP, nperseg=min(len(y), 4096))
 
 
-def _travel_bands(a: Ride, b: Ride, ka: dict, kb: dict, axis: str) -> dict[float, float]:
-    """ln of the band RMS ratio of a and b in twelfth-octave bands of cycles per metre."""
+def _travel_bands(a: Ride, b: Ride, ka: dict, kb: dict, axis: str, hi: float
+                  ) -> dict[float, float]:
+    """ln of the band RMS ratio of a and b in twelfth-octave bands of cycles per metre, up
+    to what is hi (Hz, the time bands' top) at a's top speed: above it, a structural mode
+    the model places a few percent off (E1's near 115 Hz) moves a band at constant speed."""
     pa, pb = _travel_psd(a, ka, axis), _travel_psd(b, kb, axis)
     if pa is None or pb is None:
         return {}
+    top = hi / max(float(np.abs(ka["velocity"]).max()), 1e-9)
     out = {}
     for c in TRAVEL_CENTRES:
-        if c * (2 ** (1 / 24) - 2 ** (-1 / 24)) < pa[0][1]:  # a bin wide at least
+        if c * (2 ** (1 / 24) - 2 ** (-1 / 24)) < pa[0][1] or c > top:  # a bin wide at least
             continue
         ra = max(_band_rms(pa[0], pa[1], c, 24), _RMS_FLOOR)
         rb = max(_band_rms(pb[0], pb[1], c, 24), _RMS_FLOOR)

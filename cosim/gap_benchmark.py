@@ -78,9 +78,17 @@ def load_book(truth_dir: Path = TRUTH_DIR) -> dict:
         sev = e.get("severity") if isinstance(e, dict) else None
         if not (isinstance(sev, list) and len(sev) == 2 and isinstance(e.get("truth"), dict)):
             problems.append(f"{path}: {name}: needs severity [low, high] and truth: {{...}}")
-    for pair in book.get("pairs") or []:
-        if len(pair) != 2 or any(p not in (book.get("effects") or {}) for p in pair):
-            problems.append(f"{path}: pairs: {pair}: two of the effects listed here")
+    effects, labels = book.get("effects") or {}, book.get("elevators") or {}
+    for key, n in (("pairs", 2), ("leave_one_out", 1)):
+        for item in book.get(key) or []:
+            names = item.get("effects") if isinstance(item, dict) else None
+            if not (isinstance(names, list) and len(names) == n and
+                    all(x in effects for x in names) and item.get("elevator") in labels):
+                problems.append(f"{path}: {key}: {item}: expected {{effects: [{n} of the "
+                                f"effects listed here], elevator: one of {', '.join(labels)}}}")
+    if not book.get("leave_one_out"):
+        problems.append(f"{path}: leave_one_out: expected a list of {{effects: [one effect], "
+                        "elevator: a label of elevators}}")
     if problems:
         raise BenchmarkError("\n".join(problems))
     book["_dir"] = Path(truth_dir).resolve()
@@ -115,21 +123,20 @@ def truth_specs(book: dict, out: Path) -> dict[str, Path]:
 
 # -- cases -----------------------------------------------------------------------------------
 def _plan(book: dict) -> list[tuple[str, list[str], str]]:
-    """(kind, effects, elevator) of every case, spread so the first N cover the kinds."""
+    """(kind, effects, elevator) of every case, spread so the first N cover the kinds. Pairs
+    and leave-one-out cases sit on the elevator the book names: where their effects are
+    observable alone (J 3 x the floor and more in the benchmark's draws)."""
     effects, labels = list(book["effects"]), list(book["elevators"])
-    outside, pairs = list(book["outside"]), [list(p) for p in book.get("pairs") or []]
-    second = labels[1 % len(labels)]
+    outside, second = list(book["outside"]), labels[1 % len(labels)]
+    pairs = [("pair", list(p["effects"]), p["elevator"]) for p in book.get("pairs") or []]
+    loo = [("leave_one_out", list(p["effects"]), p["elevator"]) for p in book["leave_one_out"]]
     plan = [("effect", [e], labels[0]) for e in effects]
-    plan += [("null", [], labels[0]), ("outside", [outside[0]], labels[0]),
-             ("leave_one_out", [effects[0]], labels[0])]
-    plan += [("pair", p, labels[i % len(labels)]) for i, p in enumerate(pairs[:2])]
+    plan += [("null", [], labels[0]), ("outside", [outside[0]], labels[0]), loo[0]]
+    plan += pairs[:2]
     plan += [("effect", [e], second) for e in effects]
     plan += [("null", [], second), ("null", [], labels[0])]
     plan += [("outside", [o], second) for o in outside]
-    plan += [("leave_one_out", [effects[k % len(effects)]], labels[k % len(labels)])
-             for k in (4, 9)]
-    plan += [("pair", p, labels[i % len(labels)]) for i, p in enumerate(pairs[2:])]
-    return plan
+    return plan + loo[1:] + pairs[2:]
 
 
 def _draws(rng, e: dict) -> dict[str, float]:

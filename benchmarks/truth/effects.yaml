@@ -70,11 +70,19 @@ outside:                        # effects no catalogue entry names: the verdict 
     severity: [32.0, 38.0]
     truth: {car.door_mass: 20.0, car.door_frequency: "= s", car.door_noise_psd: 200.0}
     where: {channels: [acc_x], frequency: "= s"}
-pairs:                          # two effects at once, from different parts of the elevator
-  - [slot_torque_ripple, rail_misalignment]
-  - [sheave_eccentricity, floor_mode]
-  - [supply_torque_ripple, sensor_tilt]
-  - [rope_stiffness, flat_roller]
+pairs:                          # two effects at once, from different parts of the elevator,
+  # on an elevator where each is observable alone (J / floor in the benchmark of seed
+  # 1385953533: E1 eccentricity 7.5, floor mode 3.6, supply 3.3, tilt 5.6; E3 slot 3.1,
+  # rails 3.9, eccentricity 9.2, flat roller 5.1; not observable at these severities: mount,
+  # counterweight, preload, rope ageing, and E3's floor mode, 107 Hz above the bands)
+  - {effects: [slot_torque_ripple, rail_misalignment], elevator: E3}
+  - {effects: [sheave_eccentricity, floor_mode], elevator: E1}
+  - {effects: [supply_torque_ripple, sensor_tilt], elevator: E1}
+  - {effects: [sheave_eccentricity, flat_roller], elevator: E3}
+leave_one_out:                  # the true effect (and its confusable class) withheld
+  - {effects: [slot_torque_ripple], elevator: E1}
+  - {effects: [sensor_tilt], elevator: E1}
+  - {effects: [rail_misalignment], elevator: E3}
 nuisance:                       # no catalogue entry names these
   sensor_noise_psd: [0.5e-6, 2.0e-6]      # (m/s^2)^2/Hz, the recording's sensor
   clock_offset: [-0.3, 0.3]               # s, the recording's clock against the ride

@@ -141,8 +141,7 @@ class Simulations:
             key = (str(rec.path), tuple(sorted(sets.items())), seed)
             keys.append(key)
             if key not in self._cache and key not in [k for k, _ in todo]:
-                over = rec.overrides + [f"{k}={_text(v)}" for k, v in sets.items()
-                                        if not k.startswith("__")]  # not a parameter
+                over = rec.overrides + [f"{k}={_text(v)}" for k, v in sets.items()]
                 name = f"run_{len(self._cache) + len(todo):03d}.csv"
                 todo.append((key, (str(self.spec), over, rec.stop, seed,
                                    str(self.out / "runs" / name))))
@@ -570,7 +569,7 @@ class Diagnosis:
         little); `on`: of the spec with these changes, so a derived value follows them."""
         rng = np.random.default_rng([self.seed, k, 0x701])
         spec = self.spec if not on else load_spec(
-            self.spec_path, [f"{p}={v!r}" for p, v in on.items() if not p.startswith("__")])
+            self.spec_path, [f"{p}={_text(v)}" for p, v in on.items()])
         out = {}
         for name, sd in sorted(self.tolerances.items()):
             comp, param = name.split(".", 1)
@@ -608,44 +607,44 @@ class Diagnosis:
         so opposite signs are within reach: both probes give the Jacobian, the prediction a
         bounded fit of it."""
         firsts = self._gaps(self.fits, [e.sets(1.0) for e in effects], seed)
-        flips, w, j0 = {}, self.white, r0.chi(self.white)
-        for e, g in zip(effects, firsts):
-            signed = [p for p in e.params if e.bounds[p][0] < 0]
-            if g is None or len(signed) < 2:
-                continue
-            d = self._res(self.fits, g, r0.keys).values - r0.values
-            a = best_scale(r0.values, d, w, e.lo, e.hi)
-            signs = self._shrink_j(j0, float(np.mean(w * (r0.values + a * d) ** 2)))
-            # with every feature's sign free, the probe's best: what a flip could reach
-            free = j0 - float(np.sum(w * np.abs(r0.values * d))) ** 2 / max(
-                float(np.sum(w * d * d)), 1e-300) / len(d)
-            if self._shrink_j(j0, free) >= signs + FLIP_GAIN:
-                flips[e.name] = {p: (-1.0 if p in signed[1::2] else 1.0) for p in e.params}
-        named = [e for e in effects if e.name in flips]
-        seconds = dict(zip([e.name for e in named], self._gaps(
-            self.fits, [e.sets_each(flips[e.name]) for e in named], seed)))
-        out = []
+        w, j0, rows = self.white, r0.chi(self.white), []
         for e, g in zip(effects, firsts):
             if g is None:
                 self.log.append(f"{e.name}: the probe did not run; left out")
                 continue
             r1 = self._res(self.fits, g, r0.keys)
             d = r1.values - r0.values
-            a = best_scale(r0.values, d, self.white, e.lo, e.hi)
-            pred = Residual(r0.keys, r0.values + a * d, r0.weights).chi(self.white)
-            row = {"effect": e, "name": e.name, "probe": e.sets(1.0), "d": d,
-                   "probe_J": r1.chi(self.white), "a_linear": a,
-                   "predicted_shrink": self._shrink_j(j0, pred)}
-            if seconds.get(e.name) is not None:
-                d2 = self._res(self.fits, seconds[e.name], r0.keys).values - r0.values
-                jac = _jacobian([np.ones(len(e.params)), list(flips[e.name].values())],
-                                [d, d2], len(e.params))
-                ab = _bounded_fit(jac, r0.values, self.white, e, list(e.params))
-                pred2 = Residual(r0.keys, r0.values + jac @ ab, r0.weights).chi(self.white)
-                row["jac"] = jac if len(e.params) == 2 else None  # all of it: for the fit
-                row["predicted_shrink"] = max(row["predicted_shrink"], self._shrink_j(j0, pred2))
-            out.append(row)
-        return out
+            a = best_scale(r0.values, d, w, e.lo, e.hi)
+            pred = Residual(r0.keys, r0.values + a * d, r0.weights).chi(w)
+            rows.append({"effect": e, "name": e.name, "probe": e.sets(1.0), "d": d,
+                         "probe_J": r1.chi(w), "a_linear": a,
+                         "predicted_shrink": self._shrink_j(j0, pred)})
+        flips = {}
+        for row in rows:
+            e, d = row["effect"], row["d"]
+            signed = [p for p in e.params if e.bounds[p][0] < 0]
+            if len(signed) < 2:
+                continue
+            # with every feature's sign free, the probe's best: what a flip could reach
+            free = j0 - float(np.sum(w * np.abs(r0.values * d))) ** 2 / max(
+                float(np.sum(w * d * d)), 1e-300) / len(d)
+            if self._shrink_j(j0, free) >= row["predicted_shrink"] + FLIP_GAIN:
+                flips[e.name] = {p: (-1.0 if p in signed[1::2] else 1.0) for p in e.params}
+        flipped = [row for row in rows if row["name"] in flips]
+        seconds = self._gaps(self.fits, [r["effect"].sets_each(flips[r["name"]])
+                                         for r in flipped], seed)
+        for row, g in zip(flipped, seconds):
+            if g is None:
+                continue
+            e = row["effect"]
+            d2 = self._res(self.fits, g, r0.keys).values - r0.values
+            jac = _jacobian([np.ones(len(e.params)), list(flips[e.name].values())],
+                            [row["d"], d2], len(e.params))
+            ab = _bounded_fit(jac, r0.values, w, e, list(e.params))
+            pred2 = Residual(r0.keys, r0.values + jac @ ab, r0.weights).chi(w)
+            row["jac"] = jac if len(e.params) == 2 else None  # all of it: for the fit
+            row["predicted_shrink"] = max(row["predicted_shrink"], self._shrink_j(j0, pred2))
+        return rows
 
     def _fit(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
              ) -> Candidate | None:
@@ -690,9 +689,8 @@ class Diagnosis:
         cov = self._covariance(slope[:, None], pts[best])
         sd_a = math.sqrt(cov[0, 0]) if np.isfinite(cov[0, 0]) else math.inf
         sd = {p: abs(q - n) * sd_a for p, (n, q) in e.params.items()}
-        earlier = tuple(base.get("__effects__", ()))
-        sets = {**{k: v for k, v in base.items() if k != "__effects__"}, **e.sets(best)}
-        return Candidate((*earlier, e.name), sets, {e.name: best}, sd, pts[best].total(),
+        sets = {**base, **e.sets(best)}
+        return Candidate((e.name,), sets, {e.name: best}, sd, pts[best].total(),
                          fit_j=pts[best].chi(white), jac=slope[:, None],
                          jac_params={p: abs(q - n) for p, (n, q) in e.params.items()},
                          cov=cov, res=pts[best])
@@ -762,10 +760,8 @@ class Diagnosis:
         cov = self._covariance(jac, r)
         sd = {p: abs(e.params[p][1] - e.params[p][0]) * math.sqrt(max(cov[i, i], 0.0))
               for i, p in enumerate(names)}
-        earlier = tuple(base.get("__effects__", ()))
-        sets = {**{k: v for k, v in base.items() if k != "__effects__"},
-                **e.sets_each({**fixed, **dict(zip(names, a))})}
-        return Candidate((*earlier, e.name), sets, {e.name: float(np.mean(a))}, sd, r.total(),
+        sets = {**base, **e.sets_each({**fixed, **dict(zip(names, a))})}
+        return Candidate((e.name,), sets, {e.name: float(np.mean(a))}, sd, r.total(),
                          fit_j=r.chi(white), jac=jac, cov=cov, res=r,
                          jac_params={p: abs(e.params[p][1] - e.params[p][0]) for p in names})
 
@@ -803,10 +799,10 @@ class Diagnosis:
                                                 sorted(options, key=lambda o: -o[0])[:3]))
         if gain < 0.25 or gain * (j_a - self.j_floor) < PAIR_CLOSES * self.j_floor:
             return None  # it would close too little of what is left, or less than a floor
-        base = {**best.sets, "__effects__": best.effects}
-        c = self._fit(s["effect"], {**s, "a_linear": a}, r_a, base, seed)
+        c = self._fit(s["effect"], {**s, "a_linear": a}, r_a, best.sets, seed)
         if c is None or c.fit_j > j_a - 0.25 * (j_a - self.j_floor):
             return None
+        c.effects = (*best.effects, *c.effects)
         c.severity = {**best.severity, **c.severity}
         c.sigma = {**best.sigma, **c.sigma}
         return c

@@ -32,7 +32,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.signal import welch
+from scipy.signal import correlate, welch
 
 from .analysis import AXES, filtered, kinematics
 from .recording import Ride
@@ -170,12 +170,13 @@ def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
         if ma.sum() >= 100 and mb.sum() >= 100:
             put((axis, "standstill_before", "mean"), (float(np.mean(a[axis][ma])) - float(
                 np.mean(b[axis][mb]))) / DC_SCALE, WEIGHTS["mean"])
+    lag = _lag(a, b, ka, kb) if part is None else None
     for name in KINEMATIC if part is None else ():
         va = ka["velocity"] if name == "velocity" else (a[name] if a.has(name) else None)
         vb = kb["velocity"] if name == "velocity" else (b[name] if b.has(name) else None)
         if va is None or vb is None:
             continue
-        put((name, "ride", "rms_difference"), _aligned_difference(a, b, ka, kb, va, vb),
+        put((name, "ride", "rms_difference"), _aligned_difference(a, b, lag, va, vb),
             WEIGHTS["kinematic"])
     num = sum(weights[k] * v * v for k, v in feats.items())
     den = sum(weights.values())
@@ -223,16 +224,24 @@ def _travel_bands(a: Ride, b: Ride, ka: dict, kb: dict, axis: str, hi: float
     return out
 
 
-def _aligned_difference(a, b, ka, kb, va, vb) -> float:
-    """RMS of (a - b) on a's grid after shifting b by the lag that best matches velocity."""
+def _lag(a: Ride, b: Ride, ka: dict, kb: dict) -> tuple[np.ndarray, float]:
+    """a's common time grid and the lag of b that best matches the two velocities (their
+    cross-correlation's peak, by FFT)."""
     fs = min(a.fs, b.fs)
     t = np.arange(0.0, min(a.t[-1], b.t[-1]), 1.0 / fs)
     ua = np.interp(t, a.t, ka["velocity"])
     ub = np.interp(t, b.t, kb["velocity"])
-    corr = np.correlate(ua - ua.mean(), ub - ub.mean(), mode="full")
-    lag = (int(np.argmax(corr)) - (len(t) - 1)) / fs
+    corr = correlate(ua - ua.mean(), ub - ub.mean(), mode="full", method="fft")
+    return t, (int(np.argmax(corr)) - (len(t) - 1)) / fs
+
+
+def _aligned_difference(a: Ride, b: Ride, lag: tuple[np.ndarray, float], va: np.ndarray,
+                        vb: np.ndarray) -> float:
+    """RMS of (a - b) on a's grid after shifting b by the lag (`_lag`)."""
+    t, shift = lag
+    fs = min(a.fs, b.fs)
     xa = _slow(np.interp(t, a.t, va), fs)
-    xb = _slow(np.interp(t - lag, b.t, vb, left=vb[0], right=vb[-1]), fs)
+    xb = _slow(np.interp(t - shift, b.t, vb, left=vb[0], right=vb[-1]), fs)
     scale = max(float(np.sqrt(np.mean(xa ** 2))), 1e-9)
     return float(np.sqrt(np.mean((xa - xb) ** 2)) / scale)
 

@@ -306,13 +306,17 @@ class elevator_car(CosimSlave):
         return self._load_map @ (f - self._force_map @ lin[:24])
 
     def _flat_roller(self, floor: float, v: float) -> None:
-        """The flat roller's contact as an offset of its rail at that shoe (towards it)."""
+        """The flat roller's contact as an offset of its rail at that shoe (towards it). An x
+        roller is one of its shoe's pair on either side of the blade, each with half the
+        shoe's stiffness: its flat changes the shoe's force as half its depth of rail offset
+        would; the y roller is the shoe's only one in y: its whole depth."""
         angle = self.flat_roller_angle + 2.0 * (floor - self.initial_position) \
             / self.flat_roller_diameter
         r, dr = flat_spot(angle, 2.0 * v / self.flat_roller_diameter,
                           0.5 * self.flat_roller_diameter, self.flat_roller_depth)
-        self._lat_u[self._flat_at] -= r
-        self._lat_u[8 + self._flat_at] -= dr
+        share = 0.5 if self.flat_roller_axis == 0 else 1.0
+        self._lat_u[self._flat_at] -= share * r
+        self._lat_u[8 + self._flat_at] -= share * dr
         self.flat_roller_contact = r
 
     def do_step(self, t, dt):

@@ -148,7 +148,9 @@ def test_sheave_eccentricity_runout_then_car_at_rotation(tmp_path):
 def test_flat_roller_line_at_its_revolution(tmp_path):
     """A 0.2 mm flat on the top-left x roller (72 mm): its contact dips once per revolution,
     so the shoe's force and the car's acc_x carry a line at v / (pi d), 4.42 Hz at 1 m/s;
-    the y axis stays still."""
+    the y axis stays still. At the flat's deepest point the shoe pushes less by what the
+    roller's own spring loses, half the shoe's stiffness (one of the x pair) times the
+    depth: 25 N (the car's motion in the 10 ms contact moves it a little)."""
     rec = [{"variables": ["car.acc_x", "car.acc_y", "car.velocity", "car.flat_roller_contact",
                           "car.shoe_top_left_fx"], "interval": 0.001}]
     res, _ = run(tmp_path, "flat", components={"car": {**STRAIGHT, "flat_roller_depth": 2e-4}},
@@ -162,6 +164,10 @@ def test_flat_roller_line_at_its_revolution(tmp_path):
         assert _peak(t, res[channel][w], 2.0, 7.0) == pytest.approx(predicted, abs=0.2)
     assert np.abs(res["car.acc_x"][w]).max() > 0.02  # 2 mg: visible
     assert np.abs(res["car.acc_y"][w]).max() == 0.0
+    fx, contact = res["car.shoe_top_left_fx"][w], res["car.flat_roller_contact"][w]
+    deepest = contact > 0.98 * contact.max()
+    dip = float(np.median(fx[deepest]) - np.median(fx))
+    assert dip == pytest.approx(-0.5 * 2.5e5 * 2e-4, rel=0.2), dip
 
 
 # -- modes against the linear model ------------------------------------------------------

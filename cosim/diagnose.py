@@ -734,13 +734,22 @@ class Diagnosis:
         names, jac, a_start = [names[i] for i in live], jac[:, live], a_start[live]
         lo = np.array([e.bounds[p][0] for p in names])
         hi = np.array([e.bounds[p][1] for p in names])
+        # a level (from neutral one way only: a run-out, a ripple) moves the features, logs
+        # of levels, as its own log: once off neutral, steps and the Jacobian are in ln a
+        level = lo >= 0
         sw = np.sqrt(white)
         pts = [(a_start, r_start)]
-        best = 0
+        best, logged = 0, np.zeros(len(names), dtype=bool)
         for _ in range(FIT_STEPS if start is None else FIT_STEPS_EACH):
             a0, rb = pts[best]
-            step = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(lo - a0, hi - a0))
-            a = np.clip(a0 + step.x, lo, hi)
+            now = level & (a0 > 0)
+            jac = jac * np.where(now & ~logged, a0, 1.0)  # d/da -> d/d ln a there
+            logged = now
+            ulo = np.where(now, -3.0, lo - a0)
+            uhi = np.where(now, np.log(np.maximum(hi, 1e-300) / np.where(now, a0, 1.0)),
+                           hi - a0)
+            step = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(ulo, uhi))
+            a = np.clip(np.where(now, a0 * np.exp(step.x), a0 + step.x), lo, hi)
             if any(np.allclose(a, p, atol=1e-3) for p, _ in pts):
                 break
             g = self._gaps(self.fits, [{**base, **e.sets_each({**fixed, **dict(zip(names, a))})}],
@@ -749,14 +758,15 @@ class Diagnosis:
                 self.log.append(f"{e.name}: a run failed ({self.sims.errors[-1]}); fit stopped")
                 break
             r = self._res(self.fits, g, r0.keys)
-            da, dr = a - a0, r.values - rb.values - jac @ (a - a0)
-            jac = jac + np.outer(dr, da) / float(da @ da)
+            du = np.where(now, np.log(np.maximum(a, 1e-300) / np.where(now, a0, 1.0)), a - a0)
+            jac = jac + np.outer(r.values - rb.values - jac @ du, du) / float(du @ du)
             pts.append((a, r))
             if r.chi(white) < pts[best][1].chi(white):
                 best = len(pts) - 1
         if best == 0:
             return None
         a, r = pts[best]
+        jac = jac / np.where(logged, a, 1.0)  # back to d/da, at the fit
         cov = self._covariance(jac, r)
         sd = {p: abs(e.params[p][1] - e.params[p][0]) * math.sqrt(max(cov[i, i], 0.0))
               for i, p in enumerate(names)}

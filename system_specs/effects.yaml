@@ -131,7 +131,9 @@ effects:
     status: in the FMUs
     parameters:
       car.flat_roller_depth: {unit: m, neutral: 0.0, bounds: [0.0, 0.001]}
-      car.flat_roller_diameter: {unit: m, neutral: 0.072, bounds: [0.05, 0.2]}
+      car.flat_roller_diameter: {unit: m, neutral: 0.072, bounds: [0.064, 0.08]}  # the
+        # shoe's datasheet gives it; tread wear takes a few mm (wider, a probe moves
+        # the line by a third and its slope means nothing)
       car.flat_roller_shoe: {unit: "1", neutral: 0, bounds: [0, 3]}
       car.flat_roller_axis: {unit: "1", neutral: 0, bounds: [0, 1]}
     signature: "car.flat_roller_contact, then that shoe's force and the lateral acc of its

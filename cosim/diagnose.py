@@ -20,10 +20,11 @@ how far adding it closes the gap, checked on recordings the fit did not see.
 3. Fit: for the shortlist, the severity a of each parameter, theta = neutral + a (probe -
    neutral), within the bounds: one parameter by parabolic steps on J (the nominal and
    probe runs are the first points), several by bounded least squares on the features'
-   Jacobian (a probe per parameter), updated by each run, or (where that finds nothing)
-   along the probe direction first; sd from the features' slopes and their scatter,
-   inflated by the excess J the fit leaves; the named cause's also from the tolerances and
-   the held-out rides' own estimate (`_held_spread`).
+   Jacobian (a probe per parameter), updated by each run (a level, one-sided from neutral,
+   in ln a once off it), or (where that finds nothing) along the probe direction first;
+   sd from the features' slopes and their scatter, inflated by the excess J the fit leaves;
+   the named cause's also from the tolerances and the held-out rides' own estimate
+   (`_held_spread`).
 4. Two effects: where the best leaves a significant gap, the effect that best explains
    what it leaves (greedy forward; predicted to close PAIR_CLOSES floors of J), fitted on
    top of it.
@@ -701,7 +702,8 @@ class Diagnosis:
         direction) or the nominal: the features' Jacobian (on the nominal: the screening's
         two probes, or one probe per parameter with the last from the all-at-once probe less
         the others; from `start`: a unit step per parameter), bounded least squares on the
-        whitened features, then steps with the Jacobian updated by each run (Broyden); sd
+        whitened features, then steps with the Jacobian updated by each run (Broyden; a
+        level's in ln a once it is off neutral: a line's log level moves as ln a); sd
         from the Jacobian and the scatter, inflated by the excess J. A parameter that moves
         no feature stays where it started. None: no run better than the start."""
         white, names = self.white, list(e.params)

@@ -430,22 +430,26 @@ def summarise(rows: list[dict]) -> dict:
         xs = [bool(x) for x in xs if x is not None]
         return sum(xs) / len(xs) if xs else math.nan
 
-    eff = [r for r in rows if r["kind"] in ("effect", "pair")]
-    shrinks = [r["held_shrink"] for r in eff if r.get("held_shrink") is not None]
     # the issue's cases: an effect at a severity whose gap is 3 x the floor or more (below
     # it, a case is reported, not scored); null, outside, leave-one-out cases all count
-    scored = [r for r in rows if r["kind"] not in ("effect", "pair") or
-              r["J_ratio"] >= OBSERVABLE]
+    scored = [r for r in rows if _scored(r)]
+    eff = [r for r in rows if _effect(r)]
+    eff_scored = [r for r in eff if _scored(r)]
+
+    def held(rs):
+        xs = [r["held_shrink"] for r in rs if r.get("held_shrink") is not None]
+        return statistics.median(xs) if xs else math.nan
     return {
         "n": len(rows), "kinds": {k: sum(r["kind"] == k for r in rows) for k in KINDS},
         "n_scored": len(scored),
         "top1": share(r["top1"] for r in scored),
         "top1_all": share(r["top1"] for r in rows),
-        "top1_effects": share(r["top1"] for r in eff if r in scored),
+        "top1_effects": share(r["top1"] for r in eff_scored),
         "top1_effects_all": share(r["top1"] for r in eff),
-        "top3_effects": share(r.get("top3") for r in eff if r in scored),
-        "median_held_shrink": statistics.median(shrinks) if shrinks else math.nan,
-        "within_2sd": share(r.get("within_2sd") for r in eff),
+        "top3_effects": share(r.get("top3") for r in eff_scored),
+        "median_held_shrink": held(eff_scored), "median_held_shrink_all": held(eff),
+        "within_2sd": share(r.get("within_2sd") for r in eff_scored),
+        "within_2sd_all": share(r.get("within_2sd") for r in eff),
         "effects_covered": _covered(scored),
         "localised": share(r.get("localised") for r in rows if "localised" in r),
         "false_attributions": {k: sum(bool(r.get("false_attribution")) for r in rows
@@ -459,11 +463,21 @@ def summarise(rows: list[dict]) -> dict:
         "max_seconds": max((r["seconds"] for r in rows), default=0.0), "failed": failed}
 
 
+def _effect(r: dict) -> bool:
+    return r["kind"] in ("effect", "pair")
+
+
+def _scored(r: dict) -> bool:
+    """A case the targets count: every null, outside, leave-one-out case; an effect case
+    whose gap before the fit is OBSERVABLE x its floor or more."""
+    return not _effect(r) or r["J_ratio"] >= OBSERVABLE
+
+
 def _covered(scored: list[dict]) -> dict[str, int]:
     """How many scored (observable) cases each effect has."""
     out: dict[str, int] = {}
     for r in scored:
-        for e in r["truth"] if r["kind"] in ("effect", "pair") else ():
+        for e in r["truth"] if _effect(r) else ():
             out[e] = out.get(e, 0) + 1
     return dict(sorted(out.items()))
 
@@ -483,7 +497,8 @@ def headline(s: dict) -> str:
             f"case): top-1 {pct(s['top1'])} (effects {pct(s['top1_effects'])}, top-3 "
             f"{pct(s['top3_effects'])}; all {s['n']} cases {pct(s['top1_all'])}, their effects "
             f"{pct(s['top1_effects_all'])}), median held-out shrink "
-            f"{pct(s['median_held_shrink'])}, truth within 2 sd {pct(s['within_2sd'])}, "
+            f"{pct(s['median_held_shrink'])} (all {pct(s['median_held_shrink_all'])}), truth "
+            f"within 2 sd {pct(s['within_2sd'])} (all {pct(s['within_2sd_all'])}), "
             f"localised {pct(s['localised'])}, false attributions {s['false_attributions']}, "
             f"median {s['median_simulations']} simulations and {s['median_seconds']:.0f} s a "
             f"case (at most {s['max_simulations']} and {s['max_seconds']:.0f} s)"
@@ -505,7 +520,7 @@ def markdown(s: dict) -> str:
                          "| - |")
             continue
         hs = "-" if r.get("held_shrink") is None else f"{r['held_shrink']:.2f}"
-        weak = r["kind"] in ("effect", "pair") and r["J_ratio"] < OBSERVABLE
+        weak = not _scored(r)
         lines.append(f"| {r['case']} | {' + '.join(r['truth']) or '-'} | {r['verdict']} | "
                      f"{'yes' if r['top1'] else 'no'} | {r['J_ratio']:.1f}"
                      f"{' (not scored)' if weak else ''} | {hs} | "

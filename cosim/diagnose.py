@@ -709,6 +709,7 @@ class Diagnosis:
         white, names = self.white, list(e.params)
         a_start = np.full(len(names), start.severity[e.name] if start else 0.0)
         r_start = start.res if start is not None and start.res is not None else r0
+        known = []  # runs made already (severities, features): secants once in ln a
         if start is None and not base and screen.get("jac") is not None:
             jac = screen["jac"]
         else:
@@ -723,10 +724,12 @@ class Diagnosis:
             runs = self._gaps(self.fits, [{**base, **e.sets_each(u)} for u in unit], seed)
             if any(g is None for g in runs):
                 return None
-            cols = [(self._res(self.fits, g, r0.keys).values - r_start.values) / h
-                    for g, h in zip(runs, steps)]
+            vals = [self._res(self.fits, g, r0.keys).values for g in runs]
+            known = [(np.array([u.get(p, 0.0) for p in names]), v) for u, v in zip(unit, vals)]
+            cols = [(v - r_start.values) / h for v, h in zip(vals, steps)]
             if not base and start is None:
                 cols.append(screen["d"] - np.sum(cols, axis=0))
+                known.append((np.ones(len(names)), r0.values + screen["d"]))
             jac = np.column_stack(cols)
         live = np.flatnonzero(np.sum(white[:, None] * jac ** 2, axis=0) > 1e-9 * max(
             1.0, float(np.sum(white * r0.values ** 2))))
@@ -734,6 +737,7 @@ class Diagnosis:
             return None
         fixed = {p: a_start[i] for i, p in enumerate(names) if i not in set(live)}
         names, jac, a_start = [names[i] for i in live], jac[:, live], a_start[live]
+        known = [(a[live], v) for a, v in known]
         lo = np.array([e.bounds[p][0] for p in names])
         hi = np.array([e.bounds[p][1] for p in names])
         # a level (from neutral one way only: a run-out, a ripple) moves the features, logs
@@ -745,7 +749,13 @@ class Diagnosis:
         for _ in range(FIT_STEPS if start is None else FIT_STEPS_EACH):
             a0, rb = pts[best]
             now = level & (a0 > 0)
-            jac = jac * np.where(now & ~logged, a0, 1.0)  # d/da -> d/d ln a there
+            if np.any(now & ~logged):  # d/da -> d/d ln a there, and the secants to the
+                jac = jac * np.where(now & ~logged, a0, 1.0)  # runs with the level on
+                for ak, vk in sorted(known, key=lambda k: -float(np.sum((k[0] - a0) ** 2))):
+                    if np.all(ak[now] > 0) and not np.allclose(ak, a0):
+                        du = np.where(now, np.log(np.maximum(ak, 1e-300) /
+                                                  np.where(now, a0, 1.0)), ak - a0)
+                        jac = jac + np.outer(vk - rb.values - jac @ du, du) / float(du @ du)
             logged = now
             ulo = np.where(now, -3.0, lo - a0)
             uhi = np.where(now, np.log(np.maximum(hi, 1e-300) / np.where(now, a0, 1.0)),

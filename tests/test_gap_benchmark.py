@@ -78,3 +78,12 @@ def test_the_cases_cover_every_effect_twice_and_follow_their_seed(tmp_path):
         assert 0.5e-6 <= x.noise_psd <= 2e-6 and all(0 <= o <= 0.3 for o in x.clock_offsets)
     with pytest.raises(BenchmarkError, match="effects.yaml"):
         load_book(tmp_path)
+    # pairs and leave-one-out cases name their elevator (where each effect is observable)
+    assert {(x.kind, x.elevator) for x in a if x.effects == ["sensor_tilt"]} >= {
+        ("leave_one_out", "E1")}
+    text = (book["_dir"] / "effects.yaml").read_text()
+    (tmp_path / "effects.yaml").write_text(text.replace(
+        "{effects: [sheave_eccentricity, floor_mode], elevator: E1}",
+        "{effects: [sheave_eccentricity, floor_mode], elevator: E7}"))
+    with pytest.raises(BenchmarkError, match=r"pairs: .*elevator: one of E1, E3"):
+        load_book(tmp_path)

@@ -746,6 +746,9 @@ class Diagnosis:
         sw = np.sqrt(white)
         pts = [(a_start, r_start)]
         best, logged = 0, np.zeros(len(names), dtype=bool)
+
+        def step_to(x, a0, now):  # x - a0 in the step's coordinates: ln a where `now`
+            return np.where(now, np.log(np.maximum(x, 1e-300) / np.where(now, a0, 1.0)), x - a0)
         for _ in range(FIT_STEPS if start is None else FIT_STEPS_EACH):
             a0, rb = pts[best]
             now = level & (a0 > 0)
@@ -753,13 +756,11 @@ class Diagnosis:
                 jac = jac * np.where(now & ~logged, a0, 1.0)  # runs with the level on
                 for ak, vk in sorted(known, key=lambda k: -float(np.sum((k[0] - a0) ** 2))):
                     if np.all(ak[now] > 0) and not np.allclose(ak, a0):
-                        du = np.where(now, np.log(np.maximum(ak, 1e-300) /
-                                                  np.where(now, a0, 1.0)), ak - a0)
+                        du = step_to(ak, a0, now)
                         jac = jac + np.outer(vk - rb.values - jac @ du, du) / float(du @ du)
             logged = now
             ulo = np.where(now, -3.0, lo - a0)
-            uhi = np.where(now, np.log(np.maximum(hi, 1e-300) / np.where(now, a0, 1.0)),
-                           hi - a0)
+            uhi = step_to(hi, a0, now)
             step = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(ulo, uhi))
             a = np.clip(np.where(now, a0 * np.exp(step.x), a0 + step.x), lo, hi)
             if any(np.allclose(a, p, atol=1e-3) for p, _ in pts):
@@ -770,7 +771,7 @@ class Diagnosis:
                 self.log.append(f"{e.name}: a run failed ({self.sims.errors[-1]}); fit stopped")
                 break
             r = self._res(self.fits, g, r0.keys)
-            du = np.where(now, np.log(np.maximum(a, 1e-300) / np.where(now, a0, 1.0)), a - a0)
+            du = step_to(a, a0, now)
             jac = jac + np.outer(r.values - rb.values - jac @ du, du) / float(du @ du)
             pts.append((a, r))
             if r.chi(white) < pts[best][1].chi(white):

@@ -21,13 +21,13 @@ how far adding it closes the gap, checked on recordings the fit did not see.
    neutral), within the bounds: one parameter by parabolic steps on J (the nominal and
    probe runs are the first points), several by bounded least squares on the features'
    Jacobian (a probe per parameter), updated by each run (a level, one-sided from neutral,
-   in ln a once off it), or (where that finds nothing) along the probe direction first;
-   sd from the features' slopes and their scatter, inflated by the excess J the fit leaves;
-   the named cause's also from the tolerances and the held-out rides' own estimate
-   (`_held_spread`).
+   in ln a once off it), or (where that finds nothing) along the probe direction first; a
+   step predicted to gain less than STOP_CHI2 is not run; sd from the features' slopes and
+   their scatter, inflated by the excess J the fit leaves; the named cause's also from the
+   tolerances and the held-out rides' own estimate (`_held_spread`).
 4. Two effects: where the best leaves a significant gap, the effect that best explains
-   what it leaves (greedy forward; predicted to close PAIR_CLOSES floors of J), fitted on
-   top of it.
+   what it leaves (greedy forward; predicted to close PAIR_CLOSES floors of J), fitted
+   jointly with it from where each was fitted alone (`_fit_joint`).
 5. Held out: every fitted candidate whose fit shrink reaches MIN_SHRINK is run on the
    held-out recordings; a cause is named only
    where J shrinks by MIN_SHRINK there and on the fit, leaving no feature it moves LEFT_Z
@@ -67,9 +67,12 @@ CONFUSED = 0.15  # confusable effects whose held-out shrinks differ less are nam
 SEPARATED = 25.0  # ... unless their held-out chi-square differs by more (5 sd of one feature)
 SHORTLIST = 3
 PAIR_CLOSES = 1.0  # a second effect must be predicted to close this many floors of J
+PAIR_BEATS = 0.1  # ... and a pair is named only if its held-out shrink beats its first's by this
 FIT_STEPS = 4  # runs per fitted severity at most
 FLIP_GAIN = 0.2  # a second, sign-flipped probe where it could predict this much more shrink
 FIT_STEPS_EACH = 2  # runs refining each parameter after a fit along the probe direction
+STOP_CHI2 = 0.25  # a fit's step predicted to gain less chi-square (excess J's units) is not run
+STOP_JOINT = 1.0  # ... a joint fit's (from fits made alone: one sd of one parameter at least)
 LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off, unless
 STRONG_SHRINK = 0.9  # it closes this much of the held-out gap (what it leaves is reported)
 REPLICAS = 2  # replicas per recording of each kind: other noise seeds; tolerances jittered
@@ -462,24 +465,16 @@ class Diagnosis:
         ranking = sorted(self._screen(effects, r0, seed), key=lambda s: -s["predicted_shrink"])
         self._stage("screening")
         short = [s for s in ranking if s["predicted_shrink"] > 0.15][:SHORTLIST]
-        cands = [c for c in (self._fit(s["effect"], s, r0, {}, seed) for s in short) if c]
+        cands = [c for c in (self._fit(s["effect"], s, r0, seed) for s in short) if c]
         if cands:  # a second effect on top of the best one, where it leaves a gap
             best = min(cands, key=lambda c: c.fit_j)
             left = best.res is None or best.res.total() >= SIGNIFICANT * floor or \
                 float(np.max(np.sqrt(self.white) * np.abs(best.res.values))) >= MAX_Z
-            pair = self._second(best, ranking, r0, seed) if left else None
+            pair = self._second(best, ranking, r0, seed, cands) if left else None
             if pair is not None:
                 cands.append(pair)
         self._stage("fits")
-        for c in cands:  # held out: those whose fit could name them (no run for the others)
-            if self._shrink_j(j0, c.fit_j) < MIN_SHRINK:
-                continue
-            held = self._gaps(holds, [c.sets], seed)[0]
-            if held is not None:
-                rh = self._res(holds, held, h0.keys)
-                c.held_gaps, c.held_j, c.held_res = [rh.total()], rh.chi(self.h_white), rh
-                c.held_z = _left_z(h0, rh, self.h_white)
-                c.held_where = _where(rh, self.h_white, 3)
+        self._held_out(cands, holds, h0, j0, seed)
         self._stage("held out")
         result.update(self._verdict(cands, r0, h0, floor, h_floor, ranking))
         chosen = result.get("chosen")
@@ -493,6 +488,42 @@ class Diagnosis:
         self._stage("the named cause's sd")
         result.update(simulations=self.sims.count, simulations_by_stage=stages)
         return result
+
+    def _held_out(self, cands: list[Candidate], holds: list[Recording], h0: Residual,
+                  j0: float, seed: int) -> None:
+        """Each candidate whose fit could name it, run on the held-out recordings (no run
+        for the others): a pair first, then its first effect alone; where the pair closes
+        the held-out gap to the floor and beats its first by PAIR_BEATS, no single one can
+        do better beyond the noise, and the others are not run."""
+        h_j0 = h0.chi(self.h_white)
+        pair = next((c for c in cands if len(c.effects) > 1), None)
+        first = pair.effects[:1] if pair else ()
+        todo = sorted(cands, key=lambda c: (c is not pair, c.effects != first))
+        for i, c in enumerate(todo):
+            if self._shrink_j(j0, c.fit_j) < MIN_SHRINK:
+                continue
+            held = self._gaps(holds, [c.sets], seed)[0]
+            if held is not None:
+                rh = self._res(holds, held, h0.keys)
+                c.held_gaps, c.held_j, c.held_res = [rh.total()], rh.chi(self.h_white), rh
+                c.held_z = _left_z(h0, rh, self.h_white)
+                c.held_where = _where(rh, self.h_white, 3)
+            if c.effects == first and pair.held_res is not None and c.held_res is not None and \
+                    self._names(pair, j0, h_j0) and self._shrink_j(h_j0, pair.held_j, True) >= \
+                    max(1.0, self._shrink_j(h_j0, c.held_j, True) + PAIR_BEATS):
+                rest = [" + ".join(x.effects) for x in todo[i + 1:]
+                        if self._shrink_j(j0, x.fit_j) >= MIN_SHRINK]
+                if rest:
+                    self.log.append("held out: the pair closes the gap to the floor; not run "
+                                    "there: " + ", ".join(rest))
+                return
+
+    def _names(self, c: Candidate, j0: float, h_j0: float) -> bool:
+        """Whether c could be named: it shrinks J by MIN_SHRINK on the fit and held out,
+        leaving no feature it moves LEFT_Z scatters off unless it closes STRONG_SHRINK."""
+        held = self._shrink_j(h_j0, c.held_j, True) if c.held_gaps else math.nan
+        return held >= MIN_SHRINK and self._shrink_j(j0, c.fit_j) >= MIN_SHRINK and (
+            c.held_z < LEFT_Z or held >= STRONG_SHRINK)
 
     def _stage(self, name: str) -> None:
         """The simulations a stage of the diagnosis ran (for the budget)."""
@@ -647,41 +678,41 @@ class Diagnosis:
             row["predicted_shrink"] = max(row["predicted_shrink"], self._shrink_j(j0, pred2))
         return rows
 
-    def _fit(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
-             ) -> Candidate | None:
-        """The severity a of e (on top of `base`) minimising J on the fitting recordings:
-        parabolic steps through the points known (a = 0: the base run, a = 1: the probe).
-        An effect of several parameters: each its own a (`_fit_each`); where no run of that
-        beats the start (the features far from linear in them: a mode moved by a quarter of
-        its frequency), along the probe direction first and each one from there."""
+    def _fit(self, e: Effect, screen: dict, r0: Residual, seed: int) -> Candidate | None:
+        """The severities of e minimising J on the fitting recordings. One parameter:
+        parabolic steps on J (`_fit_line`). Several: each its own a (`_fit_each`); where no
+        run of that beats the nominal (the features far from linear in them: a mode moved
+        by a quarter of its frequency), along the probe direction first and each one from
+        there."""
         if len(e.params) == 1:
-            return self._fit_line(e, screen, r0, base, seed)
-        each = self._fit_each(e, screen, r0, base, seed)
+            return self._fit_line(e, screen, r0, seed)
+        each = self._fit_each(e, screen, r0, seed)
         if each is not None:
             return each
-        line = self._fit_line(e, screen, r0, base, seed)
+        line = self._fit_line(e, screen, r0, seed)
         if line is None:
-            return None
+            return line
         self.log.append(f"{e.name}: fitted along the probe direction, then each parameter")
-        refined = self._fit_each(e, screen, r0, base, seed, line)
+        refined = self._fit_each(e, screen, r0, seed, line)
         return line if refined is None or refined.fit_j >= line.fit_j else refined
 
-    def _fit_line(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int
+    def _fit_line(self, e: Effect, screen: dict, r0: Residual, seed: int
                   ) -> Candidate | None:
-        """All of e's parameters at one severity a: parabolic steps on J."""
+        """All of e's parameters at one severity a: parabolic steps on J through the
+        points known (a = 0: the nominal, a = 1: the probe)."""
         white = self.white
-        pts: dict[float, Residual] = {0.0: r0}
-        if not base:
-            pts[1.0] = Residual(r0.keys, r0.values + screen["d"], r0.weights)
-        a = float(np.clip(screen["a_linear"], e.lo, e.hi))
+        pts = {0.0: r0, 1.0: Residual(r0.keys, r0.values + screen["d"], r0.weights)}
+        a, j_next = float(np.clip(screen["a_linear"], e.lo, e.hi)), None
         for _ in range(FIT_STEPS):
-            if any(abs(a - k) < 1e-3 * max(1.0, abs(a)) for k in pts):
+            j_best = min(v.chi(white) for v in pts.values())
+            if any(abs(a - k) < 1e-3 * max(1.0, abs(a)) for k in pts) or (
+                    j_next is not None and not self._worth(j_best, j_next, len(r0.values))):
                 break
-            g = self._gaps(self.fits, [{**base, **e.sets(a)}], seed)[0]
+            g = self._gaps(self.fits, [e.sets(a)], seed)[0]
             if g is None:
                 break
             pts[a] = self._res(self.fits, g, r0.keys)
-            a = _parabola_min({k: v.chi(white) for k, v in pts.items()}, e.lo, e.hi)
+            a, j_next = _parabola_min({k: v.chi(white) for k, v in pts.items()}, e.lo, e.hi)
         best = min(pts, key=lambda k: pts[k].chi(white))
         if best == 0.0:
             return None
@@ -690,27 +721,22 @@ class Diagnosis:
         cov = self._covariance(slope[:, None], pts[best])
         sd_a = math.sqrt(cov[0, 0]) if np.isfinite(cov[0, 0]) else math.inf
         sd = {p: abs(q - n) * sd_a for p, (n, q) in e.params.items()}
-        sets = {**base, **e.sets(best)}
-        return Candidate((e.name,), sets, {e.name: best}, sd, pts[best].total(),
+        return Candidate((e.name,), e.sets(best), {e.name: best}, sd, pts[best].total(),
                          fit_j=pts[best].chi(white), jac=slope[:, None],
                          jac_params={p: abs(q - n) for p, (n, q) in e.params.items()},
                          cov=cov, res=pts[best])
 
-    def _fit_each(self, e: Effect, screen: dict, r0: Residual, base: dict, seed: int,
+    def _fit_each(self, e: Effect, screen: dict, r0: Residual, seed: int,
                   start: Candidate | None = None) -> Candidate | None:
         """Every parameter of e its own severity, from `start` (a fit along the probe
         direction) or the nominal: the features' Jacobian (on the nominal: the screening's
         two probes, or one probe per parameter with the last from the all-at-once probe less
-        the others; from `start`: a unit step per parameter), bounded least squares on the
-        whitened features, then steps with the Jacobian updated by each run (Broyden; a
-        level's in ln a once it is off neutral: a line's log level moves as ln a); sd
-        from the Jacobian and the scatter, inflated by the excess J. A parameter that moves
-        no feature stays where it started. None: no run better than the start."""
-        white, names = self.white, list(e.params)
+        the others; from `start`: a unit step per parameter), then `_descend`."""
+        names = list(e.params)
         a_start = np.full(len(names), start.severity[e.name] if start else 0.0)
         r_start = start.res if start is not None and start.res is not None else r0
         known = []  # runs made already (severities, features): secants once in ln a
-        if start is None and not base and screen.get("jac") is not None:
+        if start is None and screen.get("jac") is not None:
             jac = screen["jac"]
         else:
             if start is not None:  # a unit step each way the bounds allow
@@ -720,17 +746,34 @@ class Diagnosis:
                         for i, p in enumerate(names)]
             else:
                 steps = [1.0] * len(names)
-                unit = [{p: 1.0} for p in (names if base else names[:-1])]
-            runs = self._gaps(self.fits, [{**base, **e.sets_each(u)} for u in unit], seed)
+                unit = [{p: 1.0} for p in names[:-1]]
+            runs = self._gaps(self.fits, [e.sets_each(u) for u in unit], seed)
             if any(g is None for g in runs):
                 return None
             vals = [self._res(self.fits, g, r0.keys).values for g in runs]
             known = [(np.array([u.get(p, 0.0) for p in names]), v) for u, v in zip(unit, vals)]
             cols = [(v - r_start.values) / h for v, h in zip(vals, steps)]
-            if not base and start is None:
+            if start is None:
                 cols.append(screen["d"] - np.sum(cols, axis=0))
                 known.append((np.ones(len(names)), r0.values + screen["d"]))
             jac = np.column_stack(cols)
+        return self._descend(e, a_start, r_start, jac, known, {}, seed,
+                             FIT_STEPS if start is None else FIT_STEPS_EACH, r0)
+
+    def _descend(self, e: Effect, a_start: np.ndarray, r_start: Residual, jac: np.ndarray,
+                 known: list, base: dict, seed: int, steps: int, r0: Residual,
+                 new_start: bool = False, joint: bool = False) -> Candidate | None:
+        """Bounded least squares on the whitened features from `a_start` (one a per
+        parameter of e, features r_start, Jacobian jac), then steps with the Jacobian
+        updated by each run (Broyden; a level's in ln a once it is off neutral: a line's log
+        level moves as ln a, and the first such step takes its secants to the `known` runs
+        with the level on); a step predicted to gain less than STOP_CHI2 is not run (`joint`:
+        the start is where fits made alone ended; STOP_JOINT, and it stops at the first step
+        that does not gain). sd from
+        the Jacobian and the scatter, inflated by the excess J. A parameter that moves no
+        feature stays where it started. None: no run better than the start (`new_start`:
+        the start is a run of this fit, a candidate itself)."""
+        white, names = self.white, list(e.params)
         live = np.flatnonzero(np.sum(white[:, None] * jac ** 2, axis=0) > 1e-9 * max(
             1.0, float(np.sum(white * r0.values ** 2))))
         if not len(live):
@@ -749,7 +792,7 @@ class Diagnosis:
 
         def step_to(x, a0, now):  # x - a0 in the step's coordinates: ln a where `now`
             return np.where(now, np.log(np.maximum(x, 1e-300) / np.where(now, a0, 1.0)), x - a0)
-        for _ in range(FIT_STEPS if start is None else FIT_STEPS_EACH):
+        for _ in range(steps):
             a0, rb = pts[best]
             now = level & (a0 > 0)
             if np.any(now & ~logged):  # d/da -> d/d ln a there, and the secants to the
@@ -763,7 +806,9 @@ class Diagnosis:
             uhi = step_to(hi, a0, now)
             step = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(ulo, uhi))
             a = np.clip(np.where(now, a0 * np.exp(step.x), a0 + step.x), lo, hi)
-            if any(np.allclose(a, p, atol=1e-3) for p, _ in pts):
+            if any(np.allclose(a, p, atol=1e-3) for p, _ in pts) or not self._worth(
+                    rb.chi(white), 2.0 * step.cost / len(rb.values), len(rb.values),
+                    STOP_JOINT if joint else STOP_CHI2):
                 break
             g = self._gaps(self.fits, [{**base, **e.sets_each({**fixed, **dict(zip(names, a))})}],
                            seed)[0]
@@ -776,7 +821,9 @@ class Diagnosis:
             pts.append((a, r))
             if r.chi(white) < pts[best][1].chi(white):
                 best = len(pts) - 1
-        if best == 0:
+            elif joint:
+                break
+        if best == 0 and not new_start:
             return None
         a, r = pts[best]
         jac = jac / np.where(logged, a, 1.0)  # back to d/da, at the fit
@@ -787,6 +834,12 @@ class Diagnosis:
         return Candidate((e.name,), sets, {e.name: float(np.mean(a))}, sd, r.total(),
                          fit_j=r.chi(white), jac=jac, cov=cov, res=r,
                          jac_params={p: abs(e.params[p][1] - e.params[p][0]) for p in names})
+
+    def _worth(self, j_now: float, j_next: float, n: int, least: float = STOP_CHI2) -> bool:
+        """Whether a step predicted to take J from j_now to j_next is worth its run: it gains
+        `least` of chi-square (the features' count times J), in units of the excess J the
+        fit leaves (a move of half an sd of one parameter gains a quarter)."""
+        return n * (j_now - j_next) / max(1.0, j_now / self.j_floor) >= least
 
     def _covariance(self, jac: np.ndarray, r: Residual) -> np.ndarray:
         """The fitted severities' covariance: the features' scatter through the Jacobian,
@@ -803,8 +856,10 @@ class Diagnosis:
             cov = cov + np.outer(da, da) / len(self.tol_fit)
         return cov
 
-    def _second(self, best: Candidate, ranking: list, r0: Residual, seed: int
-                ) -> Candidate | None:
+    def _second(self, best: Candidate, ranking: list, r0: Residual, seed: int,
+                cands: list[Candidate]) -> Candidate | None:
+        """The effect that best explains what `best` leaves (predicted linearly from its
+        probe), fitted jointly with it (`_fit_joint`)."""
         g = self._gaps(self.fits, [best.sets], seed)[0]
         r_a = self._res(self.fits, g, r0.keys)
         j_a, options = r_a.chi(self.white), []
@@ -822,11 +877,75 @@ class Diagnosis:
                                                 sorted(options, key=lambda o: -o[0])[:3]))
         if gain < 0.25 or gain * (j_a - self.j_floor) < PAIR_CLOSES * self.j_floor:
             return None  # it would close too little of what is left, or less than a floor
-        c = self._fit(s["effect"], {**s, "a_linear": a}, r_a, best.sets, seed)
+        first = next(row["effect"] for row in ranking if row["name"] == best.effects[-1])
+        alone = next((c for c in cands if c.effects == (s["name"],)), None)
+        c = self._fit_joint(best, first, r_a, s, alone, r0, seed)
         if c is None or c.fit_j > j_a - 0.25 * (j_a - self.j_floor):
             return None
-        c.effects = (*best.effects, *c.effects)
-        c.severity = {**best.severity, **c.severity}
+        return c
+
+    def _fit_joint(self, best: Candidate, first: Effect, r_a: Residual, s: dict,
+                   alone: Candidate | None, r0: Residual, seed: int) -> Candidate | None:
+        """The second effect of s fitted together with the first one's parameters, from
+        where each was fitted (`best`; the second's own fit `alone`, else neutral) with
+        their Jacobians (the second's from its fit alone, its screening or a unit probe per
+        parameter on top of `best`): the effects act on features of their own mostly, and
+        the steps refine what they share. Where best's fit has no Jacobian per parameter
+        (along its probe direction), its parameters stay as fitted, a base."""
+        second, n = s["effect"], len(r0.values)
+
+        def each(c: Candidate | None, e: Effect) -> tuple[np.ndarray, np.ndarray] | None:
+            """c's severity and Jacobian column per parameter of e (None: it has none)."""
+            if c is None or c.jac is None or c.jac.shape[1] != len(c.jac_params):
+                return None
+            cols = list(c.jac_params)
+            return (np.array([(c.sets[p] - nu) / (q - nu) for p, (nu, q) in e.params.items()]),
+                    np.column_stack([c.jac[:, cols.index(p)] if p in cols else np.zeros(n)
+                                     for p in e.params]))
+
+        mine, theirs = each(best, first), each(alone, second)
+        known, new_start = [], theirs is not None
+        if theirs is not None:
+            a2, jac2 = theirs
+        elif len(second.params) == 1 or s.get("jac") is not None:
+            a2 = np.zeros(len(second.params))
+            jac2 = s["jac"] if s.get("jac") is not None else s["d"][:, None]
+        else:  # a unit probe per parameter on top of best, the last from the screening's
+            unit = [{p: 1.0} for p in list(second.params)[:-1]]  # less the others
+            runs = self._gaps(self.fits, [{**best.sets, **second.sets_each(u)} for u in unit],
+                              seed)
+            if any(g is None for g in runs):
+                return None
+            vals = [self._res(self.fits, g, r0.keys).values for g in runs]
+            cols = [v - r_a.values for v in vals]
+            a2 = np.zeros(len(second.params))
+            jac2 = np.column_stack([*cols, s["d"] - np.sum(cols, axis=0)])
+            known = [(np.array([u.get(p, 0.0) for p in second.params]), v)
+                     for u, v in zip(unit, vals)]
+        if mine is None:
+            e, base, a_start, jac = second, best.sets, a2, jac2
+        else:
+            e = Effect(f"{first.name} + {second.name}", {**first.params, **second.params},
+                       max(first.lo, second.lo), min(first.hi, second.hi),
+                       {**first.fixed, **second.fixed}, (), {**first.bounds, **second.bounds})
+            base, a_start, jac = {}, np.concatenate([mine[0], a2]), np.hstack([mine[1], jac2])
+            known = [(np.concatenate([mine[0], a]), v) for a, v in known]
+        r_start = r_a
+        if new_start:
+            g = self._gaps(self.fits, [{**base, **e.sets_each(dict(zip(e.params, a_start)))}],
+                           seed)[0]
+            if g is None:
+                return None
+            r_start = self._res(self.fits, g, r0.keys)
+        c = self._descend(e, a_start, r_start, jac, known, base, seed, FIT_STEPS, r0,
+                          new_start, joint=True)
+        if c is None:
+            return None
+        c.effects = (*best.effects, second.name)
+        c.severity = {**best.severity, **{
+            x.name: float(np.mean([(c.sets[p] - nu) / (q - nu) for p, (nu, q) in
+                                   x.params.items()])) for x in (first, second)
+            if x is second or mine is not None}}
         c.sigma = {**best.sigma, **c.sigma}
         return c
 
@@ -835,7 +954,7 @@ class Diagnosis:
         rows = []
         for c in cands:
             ok = bool(c.held_gaps)
-            rows.append({
+            rows.append({"nameable": self._names(c, j0, h_j0),
                 "effects": list(c.effects), "parameters": c.sets, "sigma": c.sigma,
                 "severity": c.severity, "fit_gap": c.fit_gap, "fit_J": c.fit_j,
                 "fit_shrink_gap": shrink(r0.total(), c.fit_gap, floor),
@@ -847,12 +966,10 @@ class Diagnosis:
                 "held_shrink": self._shrink_j(h_j0, c.held_j, True) if ok else math.nan,
                 "held_max_z": c.held_z, "held_where": c.held_where})
         rows.sort(key=lambda r: -np.nan_to_num(r["held_shrink"], nan=-9))
-        named = [r for r in rows if r["held_shrink"] >= MIN_SHRINK and
-                 r["fit_shrink"] >= MIN_SHRINK and (r["held_max_z"] < LEFT_Z or
-                                                    r["held_shrink"] >= STRONG_SHRINK)]
+        named = [r for r in rows if r.pop("nameable")]
         if named and len(named[0]["effects"]) > 1:  # a pair only if it beats its first alone
             single = [r for r in named if r["effects"] == named[0]["effects"][:1]]
-            if single and named[0]["held_shrink"] < single[0]["held_shrink"] + 0.1:
+            if single and named[0]["held_shrink"] < single[0]["held_shrink"] + PAIR_BEATS:
                 named.remove(named[0])
         screen = [{"effect": s["name"], "predicted_shrink": s["predicted_shrink"],
                    "probe": s["probe"], "probe_J": s["probe_J"]} for s in ranking]
@@ -908,17 +1025,18 @@ def _left_z(before: Residual, after: Residual, white: np.ndarray) -> float:
     return float(za[moved].max()) if moved.any() else 0.0
 
 
-def _parabola_min(pts: dict[float, float], lo: float, hi: float) -> float:
-    """The minimum of a parabola through the three best points of J(a), within bounds
-    (without a minimum: a step on past the best point)."""
+def _parabola_min(pts: dict[float, float], lo: float, hi: float) -> tuple[float, float | None]:
+    """The minimum of a parabola through the three best points of J(a), within bounds, and
+    its J there (without a minimum: a step on past the best point, and None)."""
     xs = sorted(pts, key=lambda k: pts[k])[:3]
     if len(xs) < 3:
-        return float(np.clip(2 * xs[0] if xs[0] else 1.0, lo, hi))
-    c2, c1, _ = np.polyfit(xs, [pts[x] for x in xs], 2)
+        return float(np.clip(2 * xs[0] if xs[0] else 1.0, lo, hi)), None
+    c2, c1, c0 = np.polyfit(xs, [pts[x] for x in xs], 2)
     if c2 <= 0:
         far = max(xs, key=lambda x: abs(x - xs[0]))
-        return float(np.clip(xs[0] + 2 * (xs[0] - far), lo, hi))
-    return float(np.clip(-c1 / (2 * c2), lo, hi))
+        return float(np.clip(xs[0] + 2 * (xs[0] - far), lo, hi)), None
+    a = float(np.clip(-c1 / (2 * c2), lo, hi))
+    return a, float(c0 + a * (c1 + a * c2))
 
 
 def _where(r: Residual, white: np.ndarray, n: int = 5) -> list[dict]:

@@ -691,7 +691,7 @@ class Diagnosis:
             return each
         line = self._fit_line(e, screen, r0, seed)
         if line is None:
-            return line
+            return None
         self.log.append(f"{e.name}: fitted along the probe direction, then each parameter")
         refined = self._fit_each(e, screen, r0, seed, line)
         return line if refined is None or refined.fit_j >= line.fit_j else refined
@@ -769,10 +769,9 @@ class Diagnosis:
         level moves as ln a, and the first such step takes its secants to the `known` runs
         with the level on); a step predicted to gain less than STOP_CHI2 is not run (`joint`:
         the start is where fits made alone ended; STOP_JOINT, and it stops at the first step
-        that does not gain). sd from
-        the Jacobian and the scatter, inflated by the excess J. A parameter that moves no
-        feature stays where it started. None: no run better than the start (`new_start`:
-        the start is a run of this fit, a candidate itself)."""
+        that does not gain). sd from the Jacobian and the scatter, inflated by the excess J.
+        A parameter that moves no feature stays where it started. None: no run better than
+        the start (`new_start`: the start is a run of this fit, a candidate itself)."""
         white, names = self.white, list(e.params)
         live = np.flatnonzero(np.sum(white[:, None] * jac ** 2, axis=0) > 1e-9 * max(
             1.0, float(np.sum(white * r0.values ** 2))))
@@ -794,7 +793,7 @@ class Diagnosis:
             return np.where(now, np.log(np.maximum(x, 1e-300) / np.where(now, a0, 1.0)), x - a0)
         for _ in range(steps):
             a0, rb = pts[best]
-            now = level & (a0 > 0)
+            now = level & (a0 > 1e-6)  # (a millionth of the probe: off)
             if np.any(now & ~logged):  # d/da -> d/d ln a there, and the secants to the
                 jac = jac * np.where(now & ~logged, a0, 1.0)  # runs with the level on
                 for ak, vk in sorted(known, key=lambda k: -float(np.sum((k[0] - a0) ** 2))):
@@ -804,11 +803,11 @@ class Diagnosis:
             logged = now
             ulo = np.where(now, -3.0, lo - a0)
             uhi = step_to(hi, a0, now)
-            step = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(ulo, uhi))
-            a = np.clip(np.where(now, a0 * np.exp(step.x), a0 + step.x), lo, hi)
+            du = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(ulo, uhi)).x
+            j_next = float(np.mean(white * (rb.values + jac @ du) ** 2))  # (linear)
+            a = np.clip(np.where(now, a0 * np.exp(du), a0 + du), lo, hi)
             if any(np.allclose(a, p, atol=1e-3) for p, _ in pts) or not self._worth(
-                    rb.chi(white), 2.0 * step.cost / len(rb.values), len(rb.values),
-                    STOP_JOINT if joint else STOP_CHI2):
+                    rb.chi(white), j_next, len(rb.values), STOP_JOINT if joint else STOP_CHI2):
                 break
             g = self._gaps(self.fits, [{**base, **e.sets_each({**fixed, **dict(zip(names, a))})}],
                            seed)[0]
@@ -910,8 +909,8 @@ class Diagnosis:
         elif len(second.params) == 1 or s.get("jac") is not None:
             a2 = np.zeros(len(second.params))
             jac2 = s["jac"] if s.get("jac") is not None else s["d"][:, None]
-        else:  # a unit probe per parameter on top of best, the last from the screening's
-            unit = [{p: 1.0} for p in list(second.params)[:-1]]  # less the others
+        else:  # a unit probe per parameter on top of best; the last: the screening's less
+            unit = [{p: 1.0} for p in list(second.params)[:-1]]  # the others'
             runs = self._gaps(self.fits, [{**best.sets, **second.sets_each(u)} for u in unit],
                               seed)
             if any(g is None for g in runs):
@@ -941,11 +940,10 @@ class Diagnosis:
                           new_start, joint=True)
         if c is None:
             return None
+        refitted = (first, second) if mine is not None else (second,)
         c.effects = (*best.effects, second.name)
-        c.severity = {**best.severity, **{
-            x.name: float(np.mean([(c.sets[p] - nu) / (q - nu) for p, (nu, q) in
-                                   x.params.items()])) for x in (first, second)
-            if x is second or mine is not None}}
+        c.severity = {**best.severity, **{x.name: float(np.mean(
+            [(c.sets[p] - nu) / (q - nu) for p, (nu, q) in x.params.items()])) for x in refitted}}
         c.sigma = {**best.sigma, **c.sigma}
         return c
 
@@ -954,7 +952,7 @@ class Diagnosis:
         rows = []
         for c in cands:
             ok = bool(c.held_gaps)
-            rows.append({"nameable": self._names(c, j0, h_j0),
+            rows.append({
                 "effects": list(c.effects), "parameters": c.sets, "sigma": c.sigma,
                 "severity": c.severity, "fit_gap": c.fit_gap, "fit_J": c.fit_j,
                 "fit_shrink_gap": shrink(r0.total(), c.fit_gap, floor),
@@ -965,8 +963,10 @@ class Diagnosis:
                 else math.nan,
                 "held_shrink": self._shrink_j(h_j0, c.held_j, True) if ok else math.nan,
                 "held_max_z": c.held_z, "held_where": c.held_where})
-        rows.sort(key=lambda r: -np.nan_to_num(r["held_shrink"], nan=-9))
-        named = [r for r in rows if r.pop("nameable")]
+        order = sorted(range(len(rows)), key=lambda i: -np.nan_to_num(rows[i]["held_shrink"],
+                                                                      nan=-9))
+        named = [rows[i] for i in order if self._names(cands[i], j0, h_j0)]
+        rows = [rows[i] for i in order]
         if named and len(named[0]["effects"]) > 1:  # a pair only if it beats its first alone
             single = [r for r in named if r["effects"] == named[0]["effects"][:1]]
             if single and named[0]["held_shrink"] < single[0]["held_shrink"] + PAIR_BEATS:

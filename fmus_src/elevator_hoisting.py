@@ -21,7 +21,9 @@ Sheave eccentricity: the groove circle's centre sits e off the rotation axis, at
 from the rope's car-side take-off at theta = 0. Turning lifts the circle's centre by
 e sin(theta + phase), which shortens both rope sides like a mount lift (the run-out,
 once per revolution), and moves it sideways by e cos(theta + phase), which lengthens one
-lever arm and shortens the other: an extra torque -e cos(theta + phase) (T_c + T_w).
+lever arm and shortens the other: an extra torque -e cos(theta + phase) (T_c + T_w). The
+ropes were fitted at rest with the sheave where it stands: the lift at the start is part of
+the rest state.
 """
 
 from __future__ import annotations
@@ -142,9 +144,12 @@ class elevator_hoisting(CosimSlave):
             t_fit = (self.rope_fit_mass * g + hang_c) / R  # up the difference in stretch,
             self._theta = (t_c - t_fit) / self._k(lc) / self.sheave_radius  # turning the
             self._yw_top -= self.sheave_radius * self._theta / R  # sheave, so the cwt is lower
-        self._cc = t_fit / self._k(lc) - self._z0 + R * self._y_b
-        self._cw = t_w / self._k(lw) - self._z0 + R * (self._yw_top
-                                                       + self.sheave_radius * self._theta / R)
+        # the ropes were fitted with the sheave where it stands: its groove's lift by the
+        # eccentricity there is part of the rest state, not a step on the ropes
+        z_rest = self._z0 + self._runout(self._theta, 0.0)[0]
+        self._cc = t_fit / self._k(lc) - z_rest + R * self._y_b
+        self._cw = t_w / self._k(lw) - z_rest + R * (self._yw_top
+                                                     + self.sheave_radius * self._theta / R)
         self._ratio = math.exp(self.traction_mu * self.wrap_angle) - 1.0
         self._noise = WhiteNoise(self.seed, [self.noise_psd], self.noise_dt)
         self._audit = [0.0] * 8  # motor, weights, buffer, pulleys, brake, ropes, slip, mount

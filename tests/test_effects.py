@@ -145,6 +145,18 @@ def test_sheave_eccentricity_runout_then_car_at_rotation(tmp_path):
     assert quasi_static < _lock_in(res["car.acc_z"][w], angle) < 3 * quasi_static
 
 
+def test_an_eccentric_sheave_at_rest_leaves_the_car_at_rest(tmp_path):
+    """The ropes were fitted with the sheave where it stands: a groove lifted by e at the
+    start (phase pi/2) is the rest state, so at standstill the car stays as still as without
+    the eccentricity (as a step of 0.7 mm on the ropes it rang the car at 1.27 m/s^2)."""
+    rec = [{"variables": ["car.acc_z", "car.position"], "interval": 0.001}]
+    res, _ = run(tmp_path, "ecc_rest", components={
+        "hoisting": {"sheave_eccentricity": 7e-4, "sheave_eccentricity_phase": math.pi / 2},
+        "controller": STANDSTILL, "car": STRAIGHT}, experiment={"stop": 2.0}, record=rec)
+    assert np.max(np.abs(res["car.acc_z"])) < 1e-6
+    assert np.ptp(res["car.position"]) < 1e-9
+
+
 def test_flat_roller_line_at_its_revolution(tmp_path):
     """A 0.2 mm flat on the top-left x roller (72 mm): its contact dips once per revolution,
     so the shoe's force and the car's acc_x carry a line at v / (pi d), 4.42 Hz at 1 m/s;

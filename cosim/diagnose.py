@@ -865,12 +865,17 @@ class Diagnosis:
         for s in ranking:
             if s["name"] in best.effects:
                 continue
-            a = best_scale(r_a.values, s["d"], self.white, s["effect"].lo, s["effect"].hi)
-            pred = Residual(r0.keys, r_a.values + a * s["d"], r0.weights).chi(self.white)
-            options.append((self._shrink_j(j_a, pred), s, a))
+            e = s["effect"]
+            if s.get("jac") is not None:  # two probes (signs flipped): their bounded fit
+                change = s["jac"] @ _bounded_fit(s["jac"], r_a.values, self.white, e,
+                                                 list(e.params))
+            else:
+                change = best_scale(r_a.values, s["d"], self.white, e.lo, e.hi) * s["d"]
+            pred = Residual(r0.keys, r_a.values + change, r0.weights).chi(self.white)
+            options.append((self._shrink_j(j_a, pred), s))
         if not options:
             return None
-        gain, s, a = max(options, key=lambda o: o[0])
+        gain, s = max(options, key=lambda o: o[0])
         self.log.append(f"second effect on {best.effects[-1]} (its J {j_a / self.j_floor:.1f} x "
                         f"floor): " + ", ".join(f"{o[1]['name']} {o[0]:.2f}" for o in
                                                 sorted(options, key=lambda o: -o[0])[:3]))

@@ -2,7 +2,8 @@
 noise and another noise seed (a check of the pipeline: the withheld-truth benchmark needs the
 separate truth model, see the issue): a slot ripple is found and fitted, a null pair shows no
 significant gap, a resonance no catalogue effect has is "unexplained" where it lies, and so
-is the slot ripple's gap with the slot ripple left out of the catalogue."""
+is the slot ripple's gap with the slot ripple left out of the catalogue; a flat roller with a
+sensor tilt is found as the pair."""
 
 from __future__ import annotations
 
@@ -25,6 +26,9 @@ DOWN = ["controller.start_floor=3", "controller.target_floor=1", "car.initial_po
 UP = ["controller.start_floor=1", "controller.target_floor=3", "car.initial_position=0.0",
       "hoisting.initial_position=0.0"]
 
+TILT = ["car.sensor_tilt_x=0.02", "car.sensor_tilt_y=-0.015"]
+FLAT = ["car.flat_roller_depth=0.0008"]
+
 
 def _recording(tmp: Path, name: str, ride: list[str], sets: list[str], seed: int) -> Path:
     run = simulate(E1, tmp / f"sim_{name}.csv", overrides=ride + sets, stop_time=14.0,
@@ -39,6 +43,8 @@ def recordings(tmp_path_factory):
     slot = ["drive.ripple_slot=20.0"]
     return {"slot": _recording(tmp, "slot", DOWN, slot, 7),
             "slot_held": _recording(tmp, "slot_held", UP, slot, 8),
+            "pair": _recording(tmp, "pair", DOWN, FLAT + TILT, 11),
+            "pair_held": _recording(tmp, "pair_held", UP, FLAT + TILT, 12),
             "null": _recording(tmp, "null", DOWN, [], 9),
             "null_held": _recording(tmp, "null_held", UP, [], 10)}
 
@@ -76,6 +82,22 @@ def test_a_slot_ripple_is_found_fitted_and_checked(recordings, tmp_path):
     assert (tmp_path / "diagnosis.json").is_file()
     page = (tmp_path / "report.html").read_text()
     assert "slot_torque_ripple" in page and page.count("data:image/png;base64") == 3
+
+
+def test_two_effects_at_once_are_found_and_fitted_together(recordings, tmp_path):
+    """A flat roller (a lateral line at its revolution) and a sensor tilt of opposite signs
+    in x and y (the standstill means): one explains part of the gap, the other what it
+    leaves; both are named, each fitted within 2 sd, within the simulation budget."""
+    r = run_diagnose(E1, [recordings["pair"]], [recordings["pair_held"]], tmp_path,
+                     figures=False)
+    assert set(r["causes"]) == {"sensor_tilt", "flat_roller"}, r["summary"]
+    c = r["chosen"]
+    for name, truth in (("car.flat_roller_depth", 8e-4), ("car.sensor_tilt_x", 0.02),
+                        ("car.sensor_tilt_y", -0.015)):
+        fitted, sd = c["parameters"][name], c["sigma"][name]
+        assert abs(fitted - truth) < 2 * sd < 0.5 * abs(fitted), (name, fitted, sd)
+    assert c["held_shrink"] >= 0.7 and c["fit_shrink"] >= 0.7
+    assert r["simulations"] <= 40
 
 
 def test_with_the_true_effect_left_out_no_wrong_cause_is_named(recordings, tmp_path):

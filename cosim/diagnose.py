@@ -858,7 +858,7 @@ class Diagnosis:
     def _second(self, best: Candidate, ranking: list, r0: Residual, seed: int,
                 cands: list[Candidate]) -> Candidate | None:
         """The effect that best explains what `best` leaves (predicted linearly from its
-        probe), fitted jointly with it (`_fit_joint`)."""
+        screening probes), fitted jointly with it (`_fit_joint`)."""
         g = self._gaps(self.fits, [best.sets], seed)[0]
         r_a = self._res(self.fits, g, r0.keys)
         j_a, options = r_a.chi(self.white), []

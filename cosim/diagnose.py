@@ -112,6 +112,10 @@ class Effect:
     def sets(self, a: float) -> dict[str, float]:
         return {**self.fixed, **{p: float(n + a * (q - n)) for p, (n, q) in self.params.items()}}
 
+    def severities(self, sets: dict[str, float]) -> np.ndarray:
+        """Each parameter's a in `sets` (what `sets_each` takes)."""
+        return np.array([(sets[p] - n) / (q - n) for p, (n, q) in self.params.items()])
+
     def sets_each(self, a: dict[str, float]) -> dict[str, float]:
         """Each parameter at its own a (those not given at neutral)."""
         return {**self.fixed, **{p: float(n + a.get(p, 0.0) * (q - n))  # not numpy's repr
@@ -903,9 +907,8 @@ class Diagnosis:
             if c is None or c.jac is None or c.jac.shape[1] != len(c.jac_params):
                 return None
             cols = list(c.jac_params)
-            return (np.array([(c.sets[p] - nu) / (q - nu) for p, (nu, q) in e.params.items()]),
-                    np.column_stack([c.jac[:, cols.index(p)] if p in cols else np.zeros(n)
-                                     for p in e.params]))
+            return e.severities(c.sets), np.column_stack(
+                [c.jac[:, cols.index(p)] if p in cols else np.zeros(n) for p in e.params])
 
         mine, theirs = each(best, first), each(alone, second)
         known, new_start = [], theirs is not None
@@ -947,8 +950,8 @@ class Diagnosis:
             return None
         refitted = (first, second) if mine is not None else (second,)
         c.effects = (*best.effects, second.name)
-        c.severity = {**best.severity, **{x.name: float(np.mean(
-            [(c.sets[p] - nu) / (q - nu) for p, (nu, q) in x.params.items()])) for x in refitted}}
+        c.severity = {**best.severity, **{x.name: float(np.mean(x.severities(c.sets)))
+                                          for x in refitted}}
         c.sigma = {**best.sigma, **c.sigma}
         return c
 

@@ -1,6 +1,6 @@
 """Ride-quality analysis of one ride: phases, kinematics, vibration per axis and phase, spectra.
 
-Phases come from the signal itself: the 0.5 s least-squares jerk of the 10 Hz low-passed
+Phases come from the signal itself: the 0.5 s least-squares jerk of the 2 Hz low-passed
 vertical acceleration has four pulses in a full ride (jerk-in and jerk-out of the
 acceleration, the same of the deceleration); their half-height crossings are the phase
 boundaries (a boxcar-smoothed pulse crosses half its height where the true pulse begins and
@@ -53,6 +53,9 @@ def _segments(mask: np.ndarray, t: np.ndarray, bridge: float) -> list[tuple[int,
 
 
 REGION_HZ = 0.5  # Hz: the acceleration and deceleration stretches are found below this
+PULSE_HZ = 2.0  # Hz: ... and their jerk phases (a torque ripple near standstill at 4-8 Hz,
+# 0.3 m/s2, splits the jerk's half-height run at 10 Hz: the phase's end jumped by 0.15 s
+# between two ripples 3 % apart)
 
 
 def _pulses(a10: np.ndarray, jerk: np.ndarray, t: np.ndarray) -> list[tuple[float, float]]:
@@ -93,7 +96,8 @@ def kinematics(ride: Ride) -> dict:
     t, fs = ride.t, ride.fs
     a10 = lowpass(ride["acc_z"], fs, min(10.0, 0.45 * fs))
     jerk = ls_slope(t, a10, 0.5)
-    pulses = _pulses(a10, jerk, t)
+    slow = lowpass(ride["acc_z"], fs, min(PULSE_HZ, 0.45 * fs))
+    pulses = _pulses(slow, ls_slope(t, slow, 0.5), t)
     warnings: list[str] = []
     if len(pulses) != 4:
         warnings.append(f"found {len(pulses)} jerk phases, not 4: not a full ride?")

@@ -807,7 +807,10 @@ class Diagnosis:
             logged = now
             ulo = np.where(now, -3.0, lo - a0)
             uhi = step_to(hi, a0, now)
-            du = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(ulo, uhi)).x
+            if len(pts) == 1 and len(names) > 1 and np.all(level & (a0 <= 1e-6)):
+                du = _level_first(jac, rb.values, white, ulo, uhi)
+            else:
+                du = lsq_linear(sw[:, None] * jac, -sw * rb.values, bounds=(ulo, uhi)).x
             j_next = float(np.mean(white * (rb.values + jac @ du) ** 2))  # (linear)
             a = np.clip(np.where(now, a0 * np.exp(du), a0 + du), lo, hi)
             if any(np.allclose(a, p, atol=1e-3) for p, _ in pts) or not self._worth(
@@ -1013,6 +1016,22 @@ def _jacobian(probes: list, changes: list[np.ndarray], n: int) -> np.ndarray:
     a = np.array(probes, dtype=float)
     return np.column_stack(changes) @ np.linalg.pinv(a).T if len(changes) else \
         np.zeros((0, n))
+
+
+def _level_first(jac: np.ndarray, r: np.ndarray, white: np.ndarray, lo: np.ndarray,
+                 hi: np.ndarray) -> np.ndarray:
+    """The first step of levels all at neutral: only the one that alone gains most, at its
+    best scale. Features are logs of levels and go as ln a, far from the line through
+    neutral; a joint linear step from there spreads a single line's level over the others
+    (a supply ripple's first step put 27 N.m in its 2nd harmonic, which the fit never left),
+    while from one level on, its own column is in ln a."""
+    best, du = math.inf, np.zeros(jac.shape[1])
+    for k in range(jac.shape[1]):
+        a = best_scale(r, jac[:, k], white, lo[k], hi[k])
+        j = float(np.mean(white * (r + a * jac[:, k]) ** 2))
+        if j < best:
+            best, du = j, np.where(np.arange(jac.shape[1]) == k, a, 0.0)
+    return du
 
 
 def _bounded_fit(jac: np.ndarray, r0: np.ndarray, white: np.ndarray, e: Effect,

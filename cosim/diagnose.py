@@ -76,6 +76,8 @@ STOP_JOINT = 1.0  # ... a joint fit's (from fits made alone: one sd of one param
 LEFT_Z = 6.5  # a named cause leaves no held-out feature this many scatters off, unless
 STRONG_SHRINK = 0.9  # it closes this much of the held-out gap (what it leaves is reported)
 REPLICAS = 2  # replicas per recording of each kind: other noise seeds; tolerances jittered
+BUDGET = 40  # simulations a diagnosis takes: fits stop where the runs that must follow
+# (held out, the sd) would not fit; the named cause's fit goes on with what is left
 # the least scatter a feature kind is given: 0.5 % of a kinematic channel's RMS, but 8 % of
 # the motor torque's (friction and losses the model lacks, the drive's torque estimate: a
 # few % of the peak torque, and a ride's RMS torque is a fraction of it), 1 mg of a
@@ -481,6 +483,8 @@ class Diagnosis:
         self._held_out(cands, holds, h0, j0, seed)
         self._stage("held out")
         result.update(self._verdict(cands, r0, h0, floor, h_floor, ranking))
+        self._refine(result, cands, effects, (r0, h0, floor, h_floor, ranking), seed)
+        self._stage("the named cause refined")
         chosen = result.get("chosen")
         for c in cands if chosen else ():
             if list(c.effects) == chosen["effects"] and c.sets == chosen["parameters"]:
@@ -506,12 +510,10 @@ class Diagnosis:
         for i, c in enumerate(todo):
             if self._shrink_j(j0, c.fit_j) < MIN_SHRINK:
                 continue
-            held = self._gaps(holds, [c.sets], seed)[0]
-            if held is not None:
-                rh = self._res(holds, held, h0.keys)
-                c.held_gaps, c.held_j, c.held_res = [rh.total()], rh.chi(self.h_white), rh
-                c.held_z = _left_z(h0, rh, self.h_white)
-                c.held_where = _where(rh, self.h_white, 3)
+            if self._left(REPLICAS) < 1:
+                self.log.append(f"held out: the budget leaves no run for {' + '.join(c.effects)}")
+                continue
+            self._held_one(c, holds, h0, seed)
             if c.effects == first and pair.held_res is not None and c.held_res is not None and \
                     self._names(pair, j0, h_j0) and self._shrink_j(h_j0, pair.held_j, True) >= \
                     max(1.0, self._shrink_j(h_j0, c.held_j, True) + PAIR_BEATS):
@@ -521,6 +523,50 @@ class Diagnosis:
                     self.log.append("held out: the pair closes the gap to the floor; not run "
                                     "there: " + ", ".join(rest))
                 return
+
+    def _left(self, keep: int) -> int:
+        """The runs BUDGET leaves once `keep` are kept back for what must follow (the
+        named cause's held-out run and its sd's REPLICAS)."""
+        return BUDGET - self.sims.count - keep
+
+    def _held_one(self, c: Candidate, holds: list[Recording], h0: Residual, seed: int) -> None:
+        held = self._gaps(holds, [c.sets], seed)[0]
+        if held is not None:
+            rh = self._res(holds, held, h0.keys)
+            c.held_gaps, c.held_j, c.held_res = [rh.total()], rh.chi(self.h_white), rh
+            c.held_z = _left_z(h0, rh, self.h_white)
+            c.held_where = _where(rh, self.h_white, 3)
+
+    def _refine(self, result: dict, cands: list[Candidate], effects: list[Effect],
+                before: tuple, seed: int) -> None:
+        """The named cause's fit (one effect, each parameter its own a) goes on from where it
+        stopped with the runs the budget leaves (its held-out run and the sd's kept back);
+        taken, verdict and all, where it lowers J and the verdict names the same cause."""
+        chosen, room = result.get("chosen"), self._left(1 + REPLICAS)
+        c = next((x for x in cands if chosen and list(x.effects) == chosen["effects"] and
+                  x.sets == chosen["parameters"]), None)
+        e = next((x for x in effects if c and (x.name,) == c.effects), None)
+        if room < 1 or e is None or c.res is None or c.jac is None or len(e.params) < 2 or \
+                c.jac.shape[1] != len(c.jac_params):
+            return
+        names = list(e.params)
+        jac = np.zeros((len(c.res.values), len(names)))
+        for k, p in enumerate(c.jac_params):
+            jac[:, names.index(p)] = c.jac[:, k]
+        better = self._descend(e, e.severities(c.sets), c.res, jac, [], {}, seed, room,
+                               before[0], new_start=True)
+        if better is None or better.fit_j >= c.fit_j:
+            return
+        self._held_one(better, self.holds, before[1], seed)
+        redone = self._verdict([better if x is c else x for x in cands], *before)
+        if redone.get("causes") == result["causes"]:
+            self.log.append(f"{e.name}: refined with {room} runs at most (J "
+                            f"{c.fit_j / self.j_floor:.2f} -> {better.fit_j / self.j_floor:.2f}"
+                            " floors)")
+            cands[cands.index(c)] = better
+            result.update(redone)
+        else:
+            self.log.append(f"{e.name}: a refined fit would name {redone['verdict']}; kept")
 
     def _names(self, c: Candidate, j0: float, h_j0: float) -> bool:
         """Whether c could be named: it shrinks J by MIN_SHRINK on the fit and held out,
@@ -708,6 +754,9 @@ class Diagnosis:
         pts = {0.0: r0, 1.0: Residual(r0.keys, r0.values + screen["d"], r0.weights)}
         a, j_next = float(np.clip(screen["a_linear"], e.lo, e.hi)), None
         for _ in range(FIT_STEPS):
+            if self._left(1 + REPLICAS) < 1:
+                self.log.append(f"{e.name}: the budget's runs are used; fit stopped")
+                break
             j_best = min(v.chi(white) for v in pts.values())
             if any(abs(a - k) < 1e-3 * max(1.0, abs(a)) for k in pts) or (
                     j_next is not None and not self._worth(j_best, j_next, len(r0.values))):
@@ -796,6 +845,9 @@ class Diagnosis:
         def step_to(x, a0, now):  # x - a0 in the step's coordinates: ln a where `now`
             return np.where(now, np.log(np.maximum(x, 1e-300) / np.where(now, a0, 1.0)), x - a0)
         for _ in range(steps):
+            if self._left(2 + REPLICAS if joint else 1 + REPLICAS) < 1:
+                self.log.append(f"{e.name}: the budget's runs are used; fit stopped")
+                break
             a0, rb = pts[best]
             now = level & (a0 > 1e-6)  # (a millionth of the probe: off)
             if np.any(now & ~logged):  # d/da -> d/d ln a there, and the secants to the

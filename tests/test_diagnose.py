@@ -3,7 +3,8 @@ noise and another noise seed (a check of the pipeline: the withheld-truth benchm
 separate truth model, see the issue): a slot ripple is found and fitted, a null pair shows no
 significant gap, a resonance no catalogue effect has is "unexplained" where it lies, and so
 is the slot ripple's gap with the slot ripple left out of the catalogue; a flat roller with a
-sensor tilt is found as the pair."""
+sensor tilt is found as the pair; an eccentricity's fit is refined with what the budget
+leaves."""
 
 from __future__ import annotations
 
@@ -28,6 +29,7 @@ UP = ["controller.start_floor=1", "controller.target_floor=3", "car.initial_posi
 
 TILT = ["car.sensor_tilt_x=0.02", "car.sensor_tilt_y=-0.015"]
 FLAT = ["car.flat_roller_depth=0.0008"]
+ECC = ["hoisting.sheave_eccentricity=0.0007", "hoisting.sheave_eccentricity_phase=1.0"]
 
 
 def _recording(tmp: Path, name: str, ride: list[str], sets: list[str], seed: int) -> Path:
@@ -45,6 +47,8 @@ def recordings(tmp_path_factory):
             "slot_held": _recording(tmp, "slot_held", UP, slot, 8),
             "pair": _recording(tmp, "pair", DOWN, FLAT + TILT, 11),
             "pair_held": _recording(tmp, "pair_held", UP, FLAT + TILT, 12),
+            "ecc": _recording(tmp, "ecc", DOWN, ECC, 13),
+            "ecc_held": _recording(tmp, "ecc_held", UP, ECC, 14),
             "null": _recording(tmp, "null", DOWN, [], 9),
             "null_held": _recording(tmp, "null_held", UP, [], 10)}
 
@@ -98,6 +102,20 @@ def test_two_effects_at_once_are_found_and_fitted_together(recordings, tmp_path)
         assert abs(fitted - truth) < 2 * sd < 0.5 * abs(fitted), (name, fitted, sd)
     assert c["held_shrink"] >= 0.7 and c["fit_shrink"] >= 0.7
     assert r["simulations"] <= 40
+
+
+def test_the_named_cause_is_refined_within_the_budget(recordings, tmp_path):
+    """A sheave eccentricity (run-out and phase): its fit stops at FIT_STEPS, and the runs
+    the budget leaves refine it; within 2 sd, at most 40 simulations."""
+    r = run_diagnose(E1, [recordings["ecc"]], [recordings["ecc_held"]], tmp_path,
+                     figures=False)
+    assert r["causes"] == ["sheave_eccentricity"], r["summary"]
+    c = r["chosen"]
+    fitted, sd = c["parameters"]["hoisting.sheave_eccentricity"], \
+        c["sigma"]["hoisting.sheave_eccentricity"]
+    assert abs(fitted - 7e-4) < 2 * sd < 0.5 * fitted, (fitted, sd)
+    assert r["simulations"] <= 40
+    assert r["simulations_by_stage"]["the named cause refined"] >= 1, r["log"]
 
 
 def test_with_the_true_effect_left_out_no_wrong_cause_is_named(recordings, tmp_path):

@@ -530,6 +530,7 @@ class Diagnosis:
         return BUDGET - self.sims.count - keep
 
     def _held_one(self, c: Candidate, holds: list[Recording], h0: Residual, seed: int) -> None:
+        """c run on the held-out recordings: its gap, J and what it leaves there."""
         held = self._gaps(holds, [c.sets], seed)[0]
         if held is not None:
             rh = self._res(holds, held, h0.keys)

@@ -547,15 +547,11 @@ class Diagnosis:
         c = next((x for x in cands if chosen and list(x.effects) == chosen["effects"] and
                   x.sets == chosen["parameters"]), None)
         e = next((x for x in effects if c and (x.name,) == c.effects), None)
-        if room < 1 or e is None or c.res is None or c.jac is None or len(e.params) < 2 or \
-                c.jac.shape[1] != len(c.jac_params):
+        start = _per_parameter(c, e) if e is not None and len(e.params) > 1 else None
+        if room < 1 or start is None or c.res is None:
             return
-        names = list(e.params)
-        jac = np.zeros((len(c.res.values), len(names)))
-        for k, p in enumerate(c.jac_params):
-            jac[:, names.index(p)] = c.jac[:, k]
-        better = self._descend(e, e.severities(c.sets), c.res, jac, [], {}, seed, room,
-                               before[0], new_start=True)
+        better = self._descend(e, start[0], c.res, start[1], [], {}, seed, room, before[0],
+                               new_start=True)
         if better is None or better.fit_j >= c.fit_j:
             return
         self._held_one(better, self.holds, before[1], seed)
@@ -956,17 +952,8 @@ class Diagnosis:
         parameter on top of `best`): the effects act on features of their own mostly, and
         the steps refine what they share. Where best's fit has no Jacobian per parameter
         (along its probe direction), its parameters stay as fitted, a base."""
-        second, n = s["effect"], len(r0.values)
-
-        def each(c: Candidate | None, e: Effect) -> tuple[np.ndarray, np.ndarray] | None:
-            """c's severity and Jacobian column per parameter of e (None: it has none)."""
-            if c is None or c.jac is None or c.jac.shape[1] != len(c.jac_params):
-                return None
-            cols = list(c.jac_params)
-            return e.severities(c.sets), np.column_stack(
-                [c.jac[:, cols.index(p)] if p in cols else np.zeros(n) for p in e.params])
-
-        mine, theirs = each(best, first), each(alone, second)
+        second = s["effect"]
+        mine, theirs = _per_parameter(best, first), _per_parameter(alone, second)
         known, new_start = [], theirs is not None
         if theirs is not None:
             a2, jac2 = theirs
@@ -1069,6 +1056,16 @@ def _jacobian(probes: list, changes: list[np.ndarray], n: int) -> np.ndarray:
     a = np.array(probes, dtype=float)
     return np.column_stack(changes) @ np.linalg.pinv(a).T if len(changes) else \
         np.zeros((0, n))
+
+
+def _per_parameter(c: Candidate | None, e: Effect) -> tuple[np.ndarray, np.ndarray] | None:
+    """c's severity and Jacobian column per parameter of e (zeros for one c did not move;
+    None: c has no Jacobian per parameter, as a fit along the probe direction)."""
+    if c is None or c.jac is None or c.jac.shape[1] != len(c.jac_params):
+        return None
+    cols = list(c.jac_params)
+    return e.severities(c.sets), np.column_stack(
+        [c.jac[:, cols.index(p)] if p in cols else np.zeros(len(c.jac)) for p in e.params])
 
 
 def _level_first(jac: np.ndarray, r: np.ndarray, white: np.ndarray, lo: np.ndarray,

@@ -1039,8 +1039,9 @@ class Diagnosis:
                     abs(other["held_shrink"] - top["held_shrink"]) < CONFUSED and \
                     self._confusable(causes[0], other["effects"][0]):
                 causes.append(other["effects"][0])
-        if len(causes) > 1:  # "A or B": the held-out rides cannot tell them apart; the one
-            # with fewer parameters first, its fit reported (the simpler explanation)
+        if len(top["effects"]) == 1 and len(causes) > 1:  # "A or B": the held-out rides
+            # cannot tell them apart; the one with fewer parameters first, its fit
+            # reported (the simpler explanation)
             group = sorted((r for r in named if r["effects"][0] in causes and
                             len(r["effects"]) == 1), key=lambda r: len(r["sigma"]))
             top, causes = group[0], [r["effects"][0] for r in group]

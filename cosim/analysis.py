@@ -58,7 +58,7 @@ PULSE_HZ = 2.0  # Hz: ... and their jerk phases (a torque ripple near standstill
 # between two ripples 3 % apart)
 
 
-def _pulses(a10: np.ndarray, jerk: np.ndarray, t: np.ndarray) -> list[tuple[float, float]]:
+def _pulses(acc: np.ndarray, jerk: np.ndarray, t: np.ndarray) -> list[tuple[float, float]]:
     """The jerk phases (start, end): two in the acceleration, two in the deceleration.
 
     The acceleration and deceleration are the first and last stretches where |a| exceeds
@@ -68,7 +68,7 @@ def _pulses(a10: np.ndarray, jerk: np.ndarray, t: np.ndarray) -> list[tuple[floa
     # the stretches on the acceleration below REGION_HZ: a ride's low vibration (a sheave's
     # once-per-turn line near 2 Hz, 0.1 m/s2 and more) would split them up at 10 Hz
     fs = 1.0 / (t[1] - t[0])
-    slow = lowpass(a10, fs, REGION_HZ, order=2) if len(t) > 64 else a10
+    slow = lowpass(acc, fs, REGION_HZ, order=2) if len(t) > 64 else acc
     peak = np.max(np.abs(slow))
     strong = _segments(np.abs(slow) > 0.15 * peak, t, 0.3)
     strong = [(a, b) for a, b in strong if t[b - 1] - t[a] > 0.3]
@@ -80,7 +80,7 @@ def _pulses(a10: np.ndarray, jerk: np.ndarray, t: np.ndarray) -> list[tuple[floa
     for a, b in regions:
         lo, hi = max(0, a - pad), min(len(t), b + pad)
         j = jerk[lo:hi]
-        sign = np.sign(np.mean(a10[a:b]))
+        sign = np.sign(np.mean(acc[a:b]))
         for s in (sign, -sign):  # jerk-in has the sign of the acceleration, jerk-out not
             part = s * j
             if part.max() <= 0:

@@ -22,8 +22,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
-    from cosim.report import run_analysis
-    from cosim.run import simulate
+    from cosim.master.run import simulate
+    from cosim.rides.report import run_analysis
 
     tmp = Path(tempfile.mkdtemp(prefix="bench_analysis_"))
     ride = simulate(ROOT / "system_specs" / "elevator1.yaml", tmp / "ride.csv",

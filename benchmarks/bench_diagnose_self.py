@@ -18,9 +18,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from cosim.diagnose_report import run_diagnose
-from cosim.make_recording import write_recording
-from cosim.run import simulate
+from cosim.diagnosis.report import run_diagnose
+from cosim.master.run import simulate
+from cosim.rides.synthetic import write_recording
 
 E1 = Path(__file__).resolve().parent.parent / "system_specs" / "elevator1.yaml"
 DOWN = ["controller.start_floor=3", "controller.target_floor=1", "car.initial_position=6.0",

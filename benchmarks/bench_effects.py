@@ -14,7 +14,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from cosim.run import simulate
+from cosim.master.run import simulate
 
 SPEC = Path(__file__).resolve().parent.parent / "system_specs" / "elevator1.yaml"
 CASES = {

@@ -27,7 +27,7 @@ SPEC = ROOT / "system_specs" / "elevator1.yaml"
 
 
 def timed_ride(out: Path) -> float:
-    from cosim.run import simulate
+    from cosim.master.run import simulate
 
     t0 = time.perf_counter()
     simulate(SPEC, out)
@@ -36,8 +36,8 @@ def timed_ride(out: Path) -> float:
 
 def component_shares(out: Path) -> dict[str, float]:
     """Seconds spent in each simulator's FMI calls, the master's remainder, and the total."""
-    from cosim import execution
-    from cosim.run import simulate
+    from cosim.master import execution
+    from cosim.master.run import simulate
 
     spent: dict[str, float] = {}
     originals = {n: getattr(execution.Simulator, n) for n in ("set_inputs", "step",
@@ -81,7 +81,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bench_elevator_"))
-    from cosim.run import simulate
+    from cosim.master.run import simulate
 
     simulate(SPEC, tmp / "warm.csv", stop_time=0.1)  # builds the FMUs if needed
     walls, shares = [], []

@@ -16,9 +16,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from cosim.gap import gap
-from cosim.recording import read_ride
-from cosim.run import simulate
+from cosim.gap.metric import gap
+from cosim.master.run import simulate
+from cosim.rides.recording import read_ride
 
 SPEC = Path(__file__).resolve().parent.parent / "system_specs" / "elevator1.yaml"
 

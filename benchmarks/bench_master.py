@@ -89,10 +89,10 @@ def hand_loop(fmus: dict[str, Path], n: int) -> float:
 
 def master_loop(spec_path: Path, record: bool, out: Path) -> tuple[float, float]:
     """(seconds per step, start-up seconds) of our master."""
-    from cosim.algorithm import Master
-    from cosim.execution import Execution
-    from cosim.observer import CsvRecorder
-    from cosim.run import prepare
+    from cosim.master.algorithm import Master
+    from cosim.master.execution import Execution
+    from cosim.master.observer import CsvRecorder
+    from cosim.master.run import prepare
 
     plan = prepare(spec_path)
     t0 = time.perf_counter()
@@ -127,7 +127,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
-    from cosim.build import build
+    from cosim.fmi.build import build
 
     tmp = Path(tempfile.mkdtemp(prefix="bench_master_"))
     os.environ.setdefault("COSIM_BUILD_DIR", str(tmp / "build"))

@@ -21,7 +21,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from cosim.study import run_study
+from cosim.studies.runner import run_study
 
 SPEC = Path(__file__).resolve().parent.parent / "system_specs" / "elevator1.yaml"
 

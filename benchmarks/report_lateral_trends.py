@@ -11,9 +11,9 @@ import json
 import tempfile
 from pathlib import Path
 
-from cosim.analysis import analyze
-from cosim.recording import read_ride
-from cosim.run import simulate
+from cosim.master.run import simulate
+from cosim.rides.analysis import analyze
+from cosim.rides.recording import read_ride
 
 ROOT = Path(__file__).resolve().parent.parent
 

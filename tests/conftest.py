@@ -21,7 +21,7 @@ def pytest_sessionfinish(session, exitstatus):
     import atexit
     import sys
 
-    from cosim.unzip import clear
+    from cosim.fmi.unzip import clear
 
     def leave() -> None:
         clear()
@@ -35,7 +35,7 @@ def pytest_sessionfinish(session, exitstatus):
 @pytest.fixture(scope="session")
 def fixture_fmus() -> dict[str, Path]:
     """The fixture sources, built once; name -> .fmu path."""
-    from cosim.build import build
+    from cosim.fmi.build import build
 
     results = build(sorted(FIXTURE_FMUS.glob("*.py")))
     return {r.source.stem: r.fmu for r in results}

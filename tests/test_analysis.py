@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from scipy.signal import butter, sosfreqz
 
-from cosim.analysis import analyze, kinematics, spectra
-from cosim.recording import RecordingError, Ride, read_ride
-from cosim.ride import peak_to_peak
-from cosim.weighting import analog_response, sos
+from cosim.rides.analysis import analyze, kinematics, spectra
+from cosim.rides.recording import RecordingError, Ride, read_ride
+from cosim.rides.signal import peak_to_peak
+from cosim.rides.weighting import analog_response, sos
 
 REAL = Path(__file__).resolve().parents[2] / "shared" / "real-rides"  # shared/ beside the clone
 assert REAL.is_dir(), f"the real recordings are expected in {REAL}"
@@ -184,7 +184,7 @@ def test_eva_export_and_units(tmp_path):
 
 
 def test_cli_analyze_writes_metrics_and_figures(tmp_path, capsys):
-    from cosim.cli import main
+    from cosim.cli.main import main
 
     code = main(["analyze", str(REAL / "furnas_up.csv"), str(REAL / "furnas_down.csv"),
                  "--out", str(tmp_path / "an")])

@@ -13,7 +13,7 @@ from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from cosim.build import BuildError, build
+from cosim.fmi.build import BuildError, build
 
 
 def test_fixture_fmus_validate_with_units(fixture_fmus):

@@ -15,7 +15,7 @@ from pathlib import Path
 import fmpy
 import pytest
 
-from cosim.build import FMUS_SRC, build_all
+from cosim.fmi.build import FMUS_SRC, build_all
 
 HERE = Path(__file__).resolve().parent
 OUTPUTS = {"elevator_controller": "torque_ref", "elevator_drive": "torque",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from conftest import two_mass_spec
 
-from cosim.cli import main
+from cosim.cli.main import main
 
 
 def test_check_ok_and_bad(fixture_fmus, write_spec, capsys):

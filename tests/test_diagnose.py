@@ -17,9 +17,9 @@ import pytest
 from elevator_helpers import SPECS
 from scipy.signal import iirpeak, lfilter
 
-from cosim.diagnose_report import run_diagnose
-from cosim.make_recording import write_recording
-from cosim.run import simulate
+from cosim.diagnosis.report import run_diagnose
+from cosim.master.run import simulate
+from cosim.rides.synthetic import write_recording
 
 E1 = SPECS / "elevator1.yaml"
 DOWN = ["controller.start_floor=3", "controller.target_floor=1", "car.initial_position=6.0",
@@ -154,7 +154,7 @@ def test_a_mode_outside_the_catalogue_is_unexplained_where_it_lies(recordings, t
 def test_the_diagnosis_code_never_imports_the_truth_model():
     """The benchmark's truth (benchmarks/truth/) must stay out of what it scores."""
     root = Path(__file__).resolve().parent.parent / "cosim"
-    for path in root.glob("*.py"):
+    for path in root.rglob("*.py"):
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             names = [a.name for a in node.names] if isinstance(node, ast.Import) else \

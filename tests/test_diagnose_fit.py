@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.diagnose import _level_first, _parabola_min
+from cosim.diagnosis.engine import _level_first, _parabola_min
 
 
 def _j(a: float) -> float:

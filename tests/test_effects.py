@@ -17,7 +17,7 @@ from scipy.signal import welch
 from vertical_linear import VerticalChain
 
 from cosim import load_spec
-from cosim.effects import load_catalogue
+from cosim.diagnosis.catalogue import load_catalogue
 
 G = 9.81
 E1 = SPECS / "elevator1.yaml"

@@ -8,7 +8,7 @@ import pytest
 from elevator_helpers import SPECS
 
 from cosim import build_plan, load_spec
-from cosim.effects import CATALOGUE, load_catalogue
+from cosim.diagnosis.catalogue import CATALOGUE, load_catalogue
 
 REQUIRED = {"rail_misalignment", "rail_joint_step", "sheave_eccentricity",
             "supply_torque_ripple", "slot_torque_ripple", "rope_stiffness", "floor_mode",

@@ -11,7 +11,7 @@ from elevator_helpers import SPECS, run, s_curve_time, sampled
 from scipy.signal import welch
 
 from cosim import load_spec
-from cosim.ride import ride_summary
+from cosim.rides.signal import ride_summary
 
 G = 9.81
 E1 = dict(car=760.0, load=80.0, cwt=970.0, r=0.17, R=2.0, n=4, EA=2.6e6, hitch=2.0e6,
@@ -245,7 +245,7 @@ def test_rope_slips_when_the_counterweight_is_on_its_buffer(tmp_path):
 def test_halved_mechanics_interval_and_no_controller_line(tmp_path):
     """Halving the car's and the hoisting's interval changes the nominal vertical max
     peak-to-peak by under 10 %; the 1 ms controller leaves no line at 1 kHz."""
-    from cosim.ride import lowpass, peak_to_peak
+    from cosim.rides.signal import lowpass, peak_to_peak
 
     p2p = {}
     for name, step in (("1ms", 1e-3), ("half", 5e-4)):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cosim import read_results, simulate
-from cosim.execution import SimulationError
+from cosim.master.execution import SimulationError
 
 
 def _leftovers() -> set[str]:
@@ -58,7 +58,7 @@ def test_failed_run_leaves_no_folders(fixture_fmus, write_spec, tmp_path):
 
 
 def test_cli_reports_failure_in_one_line(fixture_fmus, write_spec, tmp_path, capsys):
-    from cosim.cli import main
+    from cosim.cli.main import main
 
     code = main(["run", str(write_spec(failing_spec(fixture_fmus))), "--out",
                  str(tmp_path / "r.csv")])

@@ -10,7 +10,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from cosim.build import build_all
+from cosim.fmi.build import build_all
 
 SRC = Path(__file__).resolve().parents[1] / "fmus_src"
 INPUTS = {  # a plausible input for each FMU, as it would come from a CSV

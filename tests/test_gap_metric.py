@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from elevator_helpers import run
 
-from cosim.gap import gap
-from cosim.recording import read_ride
+from cosim.gap.metric import gap
+from cosim.rides.recording import read_ride
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +56,7 @@ def test_a_gap_in_the_samples_drops_its_phase(two_seeds, tmp_path):
     the rest is compared."""
     import numpy as np
 
-    from cosim.recording import read_ride
+    from cosim.rides.recording import read_ride
 
     a, b = two_seeds
     t = a.t
@@ -77,7 +77,7 @@ def test_a_gap_in_the_samples_drops_its_phase(two_seeds, tmp_path):
 
 
 def test_shrink_is_relative_to_the_floor():
-    from cosim.gap import shrink
+    from cosim.gap.metric import shrink
 
     assert shrink(1.0, 0.2, 0.2) == 1.0 and shrink(1.0, 1.0, 0.2) == 0.0
     assert shrink(1.0, 0.6, 0.2) == pytest.approx(0.5) and shrink(0.1, 0.05, 0.2) == 0.0

@@ -9,12 +9,12 @@ import pytest
 import yaml
 from elevator_helpers import SPECS
 
-from cosim.cli import main
-from cosim.gap_report import GapError, run_gap
-from cosim.make_recording import write_recording
-from cosim.recording import RecordingError
-from cosim.run import simulate
-from cosim.spec import load_spec
+from cosim.cli.main import main
+from cosim.gap.report import GapError, run_gap
+from cosim.master.run import simulate
+from cosim.rides.recording import RecordingError
+from cosim.rides.synthetic import write_recording
+from cosim.spec.model import load_spec
 
 E1 = SPECS / "elevator1.yaml"
 
@@ -98,7 +98,7 @@ def test_events_locked_to_the_shaft_or_to_time(tmp_path):
     """An up and a down ride, each with a rail bump at 9 m (shaft) and a burst 6 s after the
     start (time, say a door operator): the bump recurs at one car height, the burst at one
     time."""
-    from cosim.gap_report import run_gaps
+    from cosim.gap.report import run_gaps
 
     bump = ["car.rail_bump_height=9.0", "car.rail_bump=0.002", "car.rail_bump_channel=1",
             "car.rail_bump_length=0.2"]
@@ -127,8 +127,8 @@ def test_events_locked_to_the_shaft_or_to_time(tmp_path):
 
 
 def test_sidecar_naming_another_elevator_is_reported(tmp_path):
-    from cosim.gap_report import reproduction
-    from cosim.recording import Ride
+    from cosim.gap.report import reproduction
+    from cosim.rides.recording import Ride
 
     t = np.arange(0, 1, 0.01)
     ride = Ride(t, {a: 0 * t for a in ("acc_x", "acc_y", "acc_z")}, "down", "measured",

@@ -12,8 +12,8 @@ import pytest
 from elevator_helpers import SPECS, sampled
 
 from cosim import load_spec, read_results
-from cosim.loadcases import buffer_run, energy_balance, kinetic_energy
-from cosim.thesis_check import RUNS, thesis_check
+from cosim.elevator.loadcases import buffer_run, energy_balance, kinetic_energy
+from cosim.elevator.thesis_check import RUNS, thesis_check
 
 G = 9.81
 

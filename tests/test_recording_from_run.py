@@ -8,10 +8,10 @@ import pytest
 from elevator_helpers import SPECS, STRAIGHT, run
 from scipy.signal import welch
 
-from cosim.analysis import kinematics
-from cosim.make_recording import write_recording
-from cosim.recording import read_ride
-from cosim.spec import load_spec
+from cosim.rides.analysis import kinematics
+from cosim.rides.recording import read_ride
+from cosim.rides.synthetic import write_recording
+from cosim.spec.model import load_spec
 
 
 def test_recording_reads_back_as_the_ride(tmp_path):

@@ -10,7 +10,7 @@ import pytest
 from test_loops import loop_spec
 
 from cosim import CheckError, build_plan, load_spec, read_results, simulate
-from cosim.graph import component_seed
+from cosim.master.plan import component_seed
 
 
 def noise_spec(fixture_fmus, names, seed=1):

@@ -15,8 +15,8 @@ import yaml
 from elevator_helpers import SPECS
 
 from cosim import read_results, simulate
-from cosim.run import prepare
-from cosim.ssp import NS, export_ssp
+from cosim.exchange.ssp import NS, export_ssp
+from cosim.master.run import prepare
 
 HERE = Path(__file__).resolve().parent
 STOP, STEPS = 3.0, 3000
@@ -108,7 +108,7 @@ def _rec_spec(tmp, base: Path, name: str) -> Path:
 
 
 def test_round_trip_spec_ssp_spec_gives_the_same_run(exported):
-    from cosim.ssp_import import import_ssp
+    from cosim.exchange.ssp_import import import_ssp
 
     tmp, spec, _, ssp = exported
     back = import_ssp(ssp, tmp / "back.yaml")
@@ -184,7 +184,7 @@ def _hand_ssp(tmp, fixture_fmus, connector="F_c", extra=None) -> Path:
 
 
 def test_a_hand_written_ssd_imports_and_runs(tmp_path, fixture_fmus):
-    from cosim.ssp_import import import_ssp
+    from cosim.exchange.ssp_import import import_ssp
 
     spec = import_ssp(_hand_ssp(tmp_path, fixture_fmus), tmp_path / "hand.yaml")
     doc = yaml.safe_load(spec.read_text())
@@ -195,7 +195,7 @@ def test_a_hand_written_ssd_imports_and_runs(tmp_path, fixture_fmus):
 
 
 def test_bad_packages_get_one_clear_message_and_leave_nothing(tmp_path, fixture_fmus):
-    from cosim.ssp_import import SspError, import_ssp
+    from cosim.exchange.ssp_import import SspError, import_ssp
 
     def refused(ssp, match):
         out = tmp_path / "never.yaml"

@@ -16,8 +16,8 @@ import pytest
 import yaml
 from elevator_helpers import SPECS
 
-from cosim.study import run_study
-from cosim.study_spec import StudyError, load_study
+from cosim.studies.runner import run_study
+from cosim.studies.spec import StudyError, load_study
 
 SHORT = "controller.landings=0 6"  # a 6 m ride: 15 s simulated, 3 s at constant speed
 
@@ -149,7 +149,7 @@ def test_a_labelled_dataset_and_its_classifier(tmp_path):
     # least 0.55 mg at standstill; the rails' own offsets at the start tilt it by < 0.15 mg
     assert (faulty["stat_acc_x_standstill_mg"].abs() > 0.4).all()
     assert (table[table["label"] == "healthy"]["stat_acc_x_standstill_mg"].abs() < 0.25).all()
-    from cosim.dataset import classify
+    from cosim.studies.dataset import classify
 
     groups = tuple(int(g) for g in sorted(set(table["seed"] % 4))[:1])
     report = classify(out, held_out_groups=groups)

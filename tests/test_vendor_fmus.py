@@ -18,11 +18,11 @@ import yaml
 from elevator_helpers import SPECS
 
 from cosim import read_results, simulate
-from cosim.cli import main
-from cosim.execution import SimulationError
-from cosim.export_fmu import ExportError, export_fmu
-from cosim.graph import CheckError
-from cosim.run import prepare
+from cosim.cli.main import main
+from cosim.exchange.export_fmu import ExportError, export_fmu
+from cosim.master.execution import SimulationError
+from cosim.master.plan import CheckError
+from cosim.master.run import prepare
 
 HERE = Path(__file__).resolve().parent
 ACME = SPECS / "examples" / "elevator1_acme_controller.yaml"

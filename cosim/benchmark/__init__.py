@@ -1,0 +1,3 @@
+"""The gap benchmark: the diagnosis scored on recordings of a truth model whose effects are
+withheld.
+"""

@@ -1,0 +1,3 @@
+"""The diagnosis: which unmodelled effect of the catalogue opens a gap, fitted and checked held
+out.
+"""

@@ -1,0 +1,1 @@
+"""Elevator-specific runs: the thesis' load cases and the thesis check."""

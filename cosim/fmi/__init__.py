@@ -1,0 +1,3 @@
+"""FMUs as files: their model description, building them from pythonfmu sources, C FMUs,
+extraction.
+"""

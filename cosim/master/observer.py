@@ -1,0 +1,188 @@
+"""Observers: the results file, streamed while the run goes.
+
+CSV with `time` and one `component.variable` column per recorded variable; a variable
+recorded at a coarser interval leaves its cell empty on the rows between its samples.
+Rows gather in a fixed block and go to the file when the block is full or when
+`flush_interval` seconds of wall time have passed, so memory does not grow with the run and
+a run killed from outside loses at most that much. A sidecar YAML with the same stem
+carries units, intervals, the spec, seeds, FMU hashes, the package version and the status.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from cosim.master.execution import Execution
+from cosim.master.plan import Plan
+
+BLOCK_ROWS = 4096
+FORMAT = "cosim-results/1"
+
+
+def sidecar_path(csv_path: Path) -> Path:
+    return csv_path.with_suffix(".yaml")
+
+
+def check_output(csv_path: Path, spec_file: Path) -> None:
+    """Refuse an output whose sidecar would overwrite the spec or a file that is not ours."""
+    side = sidecar_path(Path(csv_path)).resolve()
+    if side == Path(spec_file).resolve():
+        raise ValueError(f"--out {csv_path}: its sidecar {side.name} would overwrite the spec; "
+                         "choose another name or folder")
+    if side.is_file():
+        with open(side, encoding="utf-8", errors="replace") as f:
+            head = f.read(64)
+        if not head.startswith(f"format: {FORMAT}"):
+            raise ValueError(f"--out {csv_path}: {side} exists and is not a results sidecar; "
+                             "it would be overwritten (choose another name)")
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+class CsvRecorder:
+    def __init__(self, plan: Plan, execution: Execution, path: Path, meta: dict):
+        self.plan, self.path = plan, Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.n_ticks, exp = plan.n_ticks, plan.spec.experiment
+        self.start, self.h, self.flush_interval = exp.start, exp.step, exp.flush_interval
+        self.store = execution.store
+        cols = plan.columns
+        self.names = [f"{c.component}.{c.name}" for c in cols]
+        # outputs come from the shared value array; other variables are read from their FMU
+        src = np.zeros(len(cols), dtype=np.intp)
+        self.extra: list[tuple] = []
+        by_comp: dict[str, list[int]] = {}
+        for i, c in enumerate(cols):
+            if c.var.causality == "output":
+                src[i] = execution.output_index(c.component, c.name)
+            elif c.var.type == "Real":
+                by_comp.setdefault(c.component, []).append(i)
+        for comp, idx in by_comp.items():
+            n = len(idx)
+            vrs = (ctypes.c_uint * n)(*[cols[i].var.vr for i in idx])
+            buf = (ctypes.c_double * n)()
+            self.extra.append((execution.simulators[comp], vrs, buf, n, np.array(idx)))
+        self.src = src
+        scaled = [(i, c.var.scale) for i, c in enumerate(cols) if c.var.scale != (1.0, 0.0)]
+        self.scaled = (1 + np.array([i for i, _ in scaled], dtype=np.intp),
+                       np.array([a for _, (a, _) in scaled]),
+                       np.array([b for _, (_, b) in scaled])) if scaled else None
+        self._sims = execution.simulators
+        self.other = [i for i, c in enumerate(cols)
+                      if c.var.causality != "output" and c.var.type != "Real"]
+        self.groups = sorted({c.decimation for c in cols})
+        self.group_cols = {d: np.array([i for i, c in enumerate(cols) if c.decimation == d])
+                           for d in self.groups}
+        self.single = len(self.groups) == 1
+        # components whose recorded outputs are not read every step: read when recording
+        cold: dict[int, list] = {}
+        for c in cols:
+            sim = execution.simulators[c.component]
+            if c.name in sim.cold_names and sim not in cold.get(c.decimation, []):
+                cold.setdefault(c.decimation, []).append(sim)
+        self.cold = cold
+        self.block = np.empty((BLOCK_ROWS, len(cols) + 1))
+        self.rows = 0
+        # rows where only some groups are due write only their cells, the others empty
+        self._patterns: dict[tuple, list[int]] = {}
+        self.row_cols: list = [None] * BLOCK_ROWS
+        self.last_flush = time.perf_counter()
+        self.file = open(self.path, "w", encoding="utf-8", newline="\n")
+        self.file.write(",".join(["time", *self.names]) + "\n")
+        self.file.flush()
+        self.meta = dict(meta)
+        self.meta["columns"] = {
+            n: {"unit": (c.var.unit.name if c.var.unit else ""), "causality": c.var.causality,
+                "interval": c.decimation * self.h}
+            for n, c in zip(self.names, cols)}
+        self.meta["flush_interval_s"] = self.flush_interval
+        self._write_sidecar("running")
+
+    def on_tick(self, k: int) -> None:
+        if self.single:
+            d = self.groups[0]
+            if k % d and k != self.n_ticks:
+                return
+            t = self.start + k * self.h
+            for sim in self.cold.get(d, ()):
+                sim.read_cold(t)
+            row = self.block[self.rows]
+            row[0] = t
+            np.take(self.store, self.src, out=row[1:])
+            if self.extra or self.other:
+                self._read_extra(row, k)
+            if self.scaled is not None:  # variables the spec reads in its own units
+                idx, a, b = self.scaled
+                row[idx] = row[idx] * a + b
+        else:
+            due = [d for d in self.groups if k % d == 0 or k == self.n_ticks]
+            if not due:
+                return
+            t = self.start + k * self.h
+            for sim in {s for d in due for s in self.cold.get(d, ())}:
+                sim.read_cold(t)
+            row = self.block[self.rows]
+            row[0] = self.start + k * self.h
+            np.take(self.store, self.src, out=row[1:])
+            if self.extra or self.other:
+                self._read_extra(row, k)
+            if self.scaled is not None:  # variables the spec reads in its own units
+                idx, a, b = self.scaled
+                row[idx] = row[idx] * a + b
+            pattern = tuple(due)
+            cols = self._patterns.get(pattern)
+            if cols is None:  # the columns of the due groups, with time
+                idx = np.sort(np.concatenate([[0]] + [1 + self.group_cols[d] for d in due]))
+                cols = self._patterns[pattern] = idx.tolist()
+            self.row_cols[self.rows] = cols
+        self.rows += 1
+        if self.rows == BLOCK_ROWS or time.perf_counter() - self.last_flush > self.flush_interval:
+            self.flush()
+
+    def _read_extra(self, row: np.ndarray, k: int) -> None:
+        t = self.start + k * self.h
+        for sim, vrs, buf, n, idx in self.extra:
+            sim.get_reals(vrs, buf, n, t)
+            row[1 + idx] = buf[:n]
+        for i in self.other:
+            c = self.plan.columns[i]
+            getter = {"Integer": "getInteger", "Boolean": "getBoolean"}[c.var.type]
+            s = self._sims[c.component]
+            row[1 + i] = float(getattr(s.slave, getter)([c.var.vr])[0])
+
+    def flush(self) -> None:
+        if self.rows:
+            lines = []
+            width = self.block.shape[1]
+            for r, cols in zip(self.block[:self.rows].tolist(), self.row_cols):
+                if self.single or len(cols) == width:
+                    lines.append(",".join(map(repr, r)))
+                else:
+                    cells = [""] * width
+                    for i in cols:
+                        cells[i] = repr(r[i])
+                    lines.append(",".join(cells))
+            self.file.write("\n".join(lines).replace("nan", "") + "\n")
+            self.file.flush()
+            self.rows = 0
+        self.last_flush = time.perf_counter()
+
+    def close(self, status: str, **extra: object) -> None:
+        self.flush()
+        self.file.close()
+        self.meta.update(extra)
+        self._write_sidecar(status)
+
+    def _write_sidecar(self, status: str) -> None:
+        meta = {"format": FORMAT, "status": status, **self.meta}
+        _write_atomic(sidecar_path(self.path), yaml.safe_dump(meta, sort_keys=False))

@@ -1,0 +1,3 @@
+"""Rides as signals: recordings (measured and synthetic), signal primitives, ISO weighting,
+ride analysis, figures.
+"""

@@ -1,0 +1,73 @@
+"""`cosim analyze`: one or two rides -> metrics.json, a terminal table, figures."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from cosim.rides.analysis import AXES, FILTERS, PHASES, analyze
+from cosim.rides.recording import read_ride
+from cosim.spec.model import load_spec
+
+
+def landings_of(spec) -> list[float] | None:
+    """The landing heights the spec's controller serves, or None."""
+    ctrl = spec.components.get("controller") if spec is not None else None
+    if ctrl is None or "landings" not in ctrl.parameters:
+        return None
+    return [float(x) for x in str(ctrl.parameters["landings"]).replace(",", " ").split()]
+
+
+def table(label: str, m: dict) -> list[str]:
+    k = m["kinematics"]
+    lines = [f"{label}: {m['source']} ride {m['direction']}, {m['sample_rate_hz']:.0f} Hz, "
+             f"{m['duration_s']:.1f} s",
+             f"  travel {k['travel_m']:.2f} m in {k['ride_time_s']:.2f} s; max speed "
+             f"{k['max_speed_m_s']:.3f} m/s, acc {k['max_acceleration_m_s2']:.3f}, dec "
+             f"{k['max_deceleration_m_s2']:.3f} m/s², jerk {k['max_jerk_m_s3']:.3f} m/s³"
+             + (f"; levelling {1000 * k['levelling_error_m']:+.1f} mm"
+                if "levelling_error_m" in k else "")]
+    for setting in FILTERS:
+        lines.append(f"  max p2p [mg], {setting} filter:")
+        head = "    " + f"{'phase':22}" + "".join(f"{a:>10}" for a in AXES)
+        lines.append(head)
+        for phase in PHASES:
+            row = [m["vibration"][setting][a].get(phase, {}).get("max_p2p_mg") for a in AXES]
+            if all(v is None for v in row):
+                continue
+            lines.append("    " + f"{phase:22}" + "".join(
+                f"{v:10.1f}" if v is not None else f"{'-':>10}" for v in row))
+    for w in m["warnings"]:
+        lines.append(f"  warning: {w}")
+    return lines
+
+
+def run_analysis(inputs: list[Path], out: Path, spec_path: Path | None = None,
+                 figures: bool = True) -> dict:
+    spec = load_spec(spec_path) if spec_path else None
+    rides = []
+    for path in inputs:
+        ride = read_ride(path)
+        rides.append((Path(path).stem, ride, analyze(ride, spec, landings_of(spec))))
+    out.mkdir(parents=True, exist_ok=True)
+    metrics = {"inputs": {label: m for label, _, m in rides}}
+    if len(rides) == 2:
+        (la, _, a), (lb, _, b) = rides
+        metrics["difference"] = {
+            axis: {ph: a["vibration"]["thesis"][axis][ph]["max_p2p_mg"]
+                   - b["vibration"]["thesis"][axis][ph]["max_p2p_mg"]
+                   for ph in a["vibration"]["thesis"][axis]
+                   if ph in b["vibration"]["thesis"][axis]}
+            for axis in AXES}
+        metrics["difference_note"] = f"max p2p [mg], thesis filter: {la} minus {lb}"
+    tmp = out / ".metrics.json.tmp"
+    tmp.write_text(json.dumps(metrics, indent=1))
+    tmp.replace(out / "metrics.json")
+    if figures:
+        from cosim.rides import figures as fg
+
+        fg.time_signals(rides, out)
+        fg.spectra(rides, out)
+        for label, ride, _ in rides:
+            fg.spectrogram(ride, out, f"spectrogram_{label}.png")
+    return metrics

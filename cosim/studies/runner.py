@@ -1,0 +1,353 @@
+"""`cosim study`: a study's variants on Dask (`dask.distributed`), resumable, into one table.
+
+Without a scheduler address a local cluster of worker processes (one thread each: our FMUs
+run Python) starts by itself; with `--scheduler tcp://HOST:PORT` the same study runs on an
+existing cluster. The client builds the FMUs once; each worker process extracts them once
+(`cosim.unzip`) and instantiates them per variant, in a fresh simulation that shares nothing
+with the one before. Each finished variant is written atomically to
+DIR/variants/ID.json (and its time series to DIR/series/ID.parquet when kept); a rerun skips
+them. A variant that fails is recorded with its error and its overrides; the rest go on.
+At the end DIR/results.parquet and results.csv hold one row per variant, DIR/manifest.json
+the FMUs' hashes, the package version and the study; DIR/trends.md and the bar charts
+(`cosim.study_report`) what the study shows.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+from scipy.signal import welch
+
+from cosim import __version__
+from cosim.studies.spec import Study, Variant, load_study
+
+BANDS = ((0.5, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 10.0), (10.0, 20.0), (20.0, 40.0),
+         (40.0, 80.0), (80.0, 160.0))
+SERIES = ("car.acc_x", "car.acc_y", "car.acc_z", "car.position", "car.velocity")
+RECORD = [(list(SERIES), 0.001), (["drive.torque"], 0.01)]  # what the measures need
+KEPT = SERIES + ("drive.torque",)  # the series kept (keep_series): a recording's channels
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def measures_of(csv: Path, wanted: list[str]) -> dict[str, float]:
+    """The study's measures of one ride: p2p per axis and phase (thesis filters, mg), the
+    kinematics, band RMS per axis at constant speed (mg), and statics: the lateral means at
+    standstill before the ride (mg: a tilt) and the motor torque's mean and its spread at
+    constant speed (N.m), where recorded."""
+    from cosim.rides.analysis import AXES, kinematics, vibration
+    from cosim.rides.recording import read_ride
+    from cosim.rides.signal import G_MG
+
+    ride = read_ride(csv)
+    kin = kinematics(ride)
+    out: dict[str, float] = {}
+    if "kinematics" in wanted:
+        out.update({f"kin_{k}": float(v) for k, v in kin["figures"].items()})
+    if "p2p" in wanted:
+        vib = vibration(ride, kin["phases"], kin["position"])["thesis"]
+        for axis in AXES:
+            for phase, m in vib[axis].items():
+                out[f"p2p_{axis}_{phase}_mg"] = m["max_p2p_mg"]
+    if "statics" in wanted:
+        a, b = kin["phases"]["standstill_before"]
+        still = (ride.t >= a) & (ride.t <= max(b - 0.2, a + 0.1))
+        for axis in ("acc_x", "acc_y"):
+            out[f"stat_{axis}_standstill_mg"] = float(np.mean(ride[axis][still]) / G_MG)
+        if ride.has("motor_torque"):
+            a, b = kin["phases"].get("constant_speed", (ride.t[0], ride.t[-1]))
+            w = (ride.t >= a) & (ride.t <= b) & np.isfinite(ride["motor_torque"])
+            out["stat_torque_constant_speed_N_m"] = float(np.mean(ride["motor_torque"][w]))
+            out["stat_torque_spread_N_m"] = float(np.std(ride["motor_torque"][w]))
+    if "bands" in wanted:
+        a, b = kin["phases"].get("constant_speed", (ride.t[0], ride.t[-1]))
+        w = (ride.t >= a) & (ride.t <= b)
+        for axis in AXES:
+            if w.sum() < 256:
+                continue
+            f, p = welch(ride[axis][w], fs=ride.fs, nperseg=min(2048, int(w.sum())))
+            for lo, hi in BANDS:
+                sel = (f >= lo) & (f < hi)
+                out[f"band_{axis}_{lo:g}_{hi:g}Hz_rms_mg"] = float(
+                    np.sqrt(np.sum(p[sel]) * (f[1] - f[0])) / G_MG)
+    return out
+
+
+def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: bool
+                ) -> str:
+    """Run one variant (in a worker): simulate, measure, write DIR/variants/ID.json; returns
+    its status (the record is on disk).
+
+    Where the OS can fork, the variant runs in a child of the worker that exits when it is
+    done: whatever a run leaves behind (pythonfmu 0.7 executes each FMU's script again for
+    every instance and its C++ host keeps the class) dies with the child, so the worker's
+    memory stays flat, and a crash in an FMU fails only that variant."""
+    rss = _rss_mb()
+    if not hasattr(os, "fork"):
+        return _run_here(v, base, out, measures, keep_series, os.getpid(), rss)
+    _extract_once(base)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    worker, pid = os.getpid(), os.fork()
+    if pid == 0:  # the child: run, record, leave without the parent's exit handlers
+        code = 1
+        try:
+            code = 0 if _run_here(v, base, out, measures, keep_series, worker,
+                                  rss) == "ok" else 3
+        finally:
+            os._exit(code)
+    _, status = os.waitpid(pid, 0)
+    code = os.waitstatus_to_exitcode(status)
+    if code in (0, 3):
+        return "ok" if code == 0 else "failed"
+    died = f"signal {-code}" if code < 0 else f"exit code {code}"
+    record = _record_head(v, os.getpid())
+    record.update(status="failed", error=f"the variant's process died ({died})",
+                  worker_rss_mb=rss, finished_at=time.time())
+    _write_atomic(Path(out) / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
+    return "failed"
+
+
+def _record_head(v: dict, worker: int) -> dict:
+    """What every variant record starts with: the variant and the worker that ran it."""
+    return {**{k: v[k] for k in ("id", "base", "case", "direction", "seed", "label")},
+            "sets": v["sets"], "params": v["params"], "worker_pid": worker}
+
+
+_EXTRACTED: set[str] = set()
+
+
+def _extract_once(base: str) -> None:
+    """Extract a base's FMUs in the worker itself, so that its forked children find them."""
+    if base in _EXTRACTED:
+        return
+    from cosim.fmi.unzip import extracted
+    from cosim.master.run import prepare
+
+    for info in prepare(base).infos.values():
+        extracted(info.path, info.sha256)
+    _EXTRACTED.add(base)
+
+
+def _run_here(v: dict, base: str, out: str, measures: list[str], keep_series: bool,
+              worker: int, rss: float) -> str:
+    """The variant itself; `worker` and `rss` are the worker's pid and memory (MiB) as the
+    variant started."""
+    from cosim.master.results import read_results
+    from cosim.master.run import simulate
+
+    out_dir = Path(out)
+    record = _record_head(v, worker)
+    t0 = time.perf_counter()
+    try:
+        with tempfile.TemporaryDirectory(prefix="cosim_variant_") as tmp:
+            csv = Path(tmp) / "run.csv"
+            run = simulate(_plan(base, v), csv)
+            t_sim = time.perf_counter() - t0
+            record["measures"] = measures_of(csv, measures)
+            if keep_series:
+                import pandas as pd
+
+                res = read_results(csv)
+                frame = pd.DataFrame({"time": res.time, **{c: res[c] for c in KEPT
+                                                           if c in res.columns}})
+                dest = out_dir / "series" / f"{v['id']}.parquet"
+                tmp_pq = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
+                frame.to_parquet(tmp_pq, index=False)
+                os.replace(tmp_pq, dest)
+            record.update(status="ok", simulation_s=t_sim, sim_wall_s=run.wall_time,
+                          fmus={c: i.sha256 for c, i in run.plan.infos.items()})
+    except Exception as exc:  # the variant is recorded as failed; the study goes on
+        record.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+    record["variant_s"] = time.perf_counter() - t0
+    record["worker_rss_mb"], record["finished_at"] = rss, time.time()
+    _write_atomic(out_dir / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
+    return record["status"]
+
+
+def _rss_mb() -> float:
+    """This process's resident memory now (MiB)."""
+    try:
+        import psutil
+
+        return psutil.Process().memory_info().rss / 2**20
+    except ImportError:
+        return float("nan")
+
+
+def _plan(base: str, v: dict):
+    """The variant's plan, recording only what the measures and the series need (the
+    spec's own record lists are for a person looking at one run)."""
+    from cosim.master.run import prepare
+    from cosim.spec.model import RecordGroup, load_spec
+
+    spec = load_spec(base, v["sets"])
+    spec.experiment.record = [RecordGroup(names, interval) for names, interval in RECORD]
+    return prepare(spec, stop_time=v["stop"], seed=v["seed"])
+
+
+def finished(out: Path, vid: str) -> bool:
+    path = out / "variants" / f"{vid}.json"
+    if not path.is_file():
+        return False
+    try:
+        return json.loads(path.read_text(encoding="utf-8")).get("status") == "ok"
+    except ValueError:
+        return False
+
+
+class Progress:
+    """One line on stderr: done / failed / remaining and the time left."""
+
+    def __init__(self, total: int, skipped: int, stream=sys.stderr):
+        self.total, self.done, self.failed, self.skipped = total, 0, 0, skipped
+        self.t0, self.stream = time.perf_counter(), stream
+
+    def update(self, ok: bool) -> None:
+        self.done += ok
+        self.failed += not ok
+        n = self.done + self.failed
+        left = self.total - n
+        rate = (time.perf_counter() - self.t0) / n
+        bar = "#" * int(30 * n / max(self.total, 1))
+        self.stream.write(f"\r[{bar:30}] done {self.done + self.skipped}, failed "
+                          f"{self.failed}, remaining {left}, about {rate * left:.0f} s left ")
+        self.stream.flush()
+
+    def close(self) -> None:
+        self.stream.write("\n")
+        self.stream.flush()
+
+
+def _client(workers: int | None, scheduler: str | None):
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise ValueError("studies run on Dask: pip install 'elevator-cosim[studies]'") from None
+
+    if scheduler:
+        return Client(scheduler), None
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                           processes=True, dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def _prebuild(study: Study) -> dict[str, dict[str, str]]:
+    """Build every base's FMUs once, on the client; their hashes for the manifest."""
+    from cosim.master.run import prepare
+
+    return {label: {c: i.sha256 for c, i in prepare(path).infos.items()}
+            for label, path in study.bases.items()}
+
+
+def run_study(path: str | Path, out: str | Path, workers: int | None = None,
+              scheduler: str | None = None, progress: bool = True,
+              log: Callable[[str], None] = print, figures: bool = True) -> dict:
+    """Run (or resume) a study; returns the summary written to DIR/manifest.json."""
+    study = load_study(path)
+    out = Path(out)
+    (out / "variants").mkdir(parents=True, exist_ok=True)
+    if study.keep_series:
+        (out / "series").mkdir(exist_ok=True)
+    variants = study.variants()
+    todo = [v for v in variants if not finished(out, v.id)]
+    log(f"{study.name}: {len(variants)} variants, {len(variants) - len(todo)} finished "
+        f"before, {len(todo)} to run")
+    fmus = _prebuild(study)
+    t0 = time.perf_counter()
+    if todo:
+        _dispatch(study, todo, out, workers, scheduler, progress, len(variants) - len(todo))
+    wall = time.perf_counter() - t0
+    table = collect(out, variants)
+    manifest = {"study": study.name, "file": str(study.file),
+                "study_sha256": hashlib.sha256(study.file.read_bytes()).hexdigest(),
+                "study_content": study.raw, "package_version": __version__, "fmus": fmus,
+                "variants": len(variants), "ok": int(sum(r["status"] == "ok" for r in table)),
+                "failed": [r["id"] for r in table if r["status"] != "ok"],
+                "last_run_wall_s": wall, "ran_now": len(todo)}
+    _write_atomic(out / "manifest.json", json.dumps(manifest, indent=1, default=str))
+    if manifest["ok"]:
+        from cosim.studies.report import study_report
+
+        study_report(out, figures)
+    return manifest
+
+
+def _dispatch(study: Study, todo: list[Variant], out: Path, workers, scheduler, progress,
+              skipped: int) -> None:
+    from distributed import as_completed
+
+    client, cluster = _client(workers, scheduler)
+    try:
+        futures = [client.submit(run_variant, asdict(v), str(study.bases[v.base]), str(out),
+                                 study.measures, study.keep_series, key=f"variant-{v.id}",
+                                 pure=False) for v in todo]
+        bar = Progress(len(todo) + skipped, skipped) if progress else None
+        for fut in as_completed(futures):
+            try:
+                ok = fut.result() == "ok"
+            except Exception as exc:  # the worker died: record it, go on
+                vid = fut.key.removeprefix("variant-")
+                _write_atomic(out / "variants" / f"{vid}.json", json.dumps(
+                    {"id": vid, "status": "failed", "error": f"worker lost: {exc}"}))
+                ok = False
+            fut.release()  # the record is on disk: the worker need not hold it
+            if bar:
+                bar.update(ok)
+        if bar:
+            bar.close()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def collect(out: Path, variants: list[Variant]) -> list[dict]:
+    """One row per variant (parameters, seed, measures, status) into results.parquet/.csv."""
+    import pandas as pd
+
+    rows = []
+    for v in variants:
+        path = out / "variants" / f"{v.id}.json"
+        rec = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {
+            "status": "not run"}
+        row = {"id": v.id, "base": v.base, "case": v.case, "direction": v.direction,
+               "seed": v.seed, "label": v.label, "status": rec.get("status"),
+               "error": rec.get("error", ""),
+               "sets": " ".join(v.sets), **{f"param {k}": val for k, val in v.params.items()},
+               **rec.get("measures", {}), "variant_s": rec.get("variant_s", np.nan),
+               "simulation_s": rec.get("simulation_s", np.nan),
+               "worker_pid": rec.get("worker_pid", -1),
+               "worker_rss_mb": rec.get("worker_rss_mb", np.nan),
+               "finished_at": rec.get("finished_at", np.nan)}
+        rows.append(row)
+    frame = pd.DataFrame(rows)
+    for col in frame.columns:  # mixed parameter columns (numbers and strings): as text
+        if frame[col].dtype == object and col not in ("id", "base", "case", "direction",
+                                                       "status", "error", "sets", "label"):
+            frame[col] = frame[col].astype(str)
+    _frame_atomic(frame, out / "results.parquet", "parquet")
+    _frame_atomic(frame, out / "results.csv", "csv")
+    return rows
+
+
+def _frame_atomic(frame, path: Path, kind: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    if kind == "parquet":
+        frame.to_parquet(tmp, index=False)
+    else:
+        frame.to_csv(tmp, index=False)
+    os.replace(tmp, path)

@@ -1,0 +1,246 @@
+"""Study specs (`system_specs/studies/*.yaml`): base specs, variants, seeds, measures.
+
+    name: my_study
+    bases: {E1: ../elevator1.yaml, E3: ../elevator3.yaml}
+    variants:                      # one of:
+      one_at_a_time: {default: [], load_315: ["constants.load=315"], ...}
+      factorial: {constants.load: [80, 630], constants.speed: [0.63, 1.0]}
+      samples: {n: 20, seed: 7, parameters: {constants.load: {uniform: [0, 630]},
+                                              car.shoe_mu: {choice: [0.05, 0.2]}}}
+      dataset: {runs_per_class: 12, seed: 3,      # labelled fault data: each class draws
+                classes: {healthy: {},            # its parameters (severity) per run, over
+                          flat_roller: {car.flat_roller_depth: {uniform: [1e-4, 4e-4]}}},
+                nuisance: {constants.load: {uniform: [100, 400]},   # random conditions;
+                           direction: {choice: [down, up]}}}        # independent seeds
+    directions: [down, up]         # top floor -> 1st and back (default: [down])
+    seeds: {policy: common, seed: 1, repeats: 1, noise: 0}   # common | independent; noise:
+                                   # extra seeds of the first case, for the run-to-run noise
+    measures: [p2p, kinematics, bands]
+    keep_series: false
+    stop_time: null                # default: the ride's own length + 6 s
+
+Each variant is (base, case, direction, seed) with the --set overrides that make it. Common
+random numbers (the default) give every variant the same experiment seed, so the white noise
+is the same in all of them and differences are the variants'; `independent` gives each
+variant its own; `repeats: N` runs each variant with N seeds.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cosim.errors import StudyError
+from cosim.rides.report import landings_of
+from cosim.spec.model import load_spec
+from cosim.spec.yamlsrc import YamlError, load_yaml, plain
+
+KINDS = ("one_at_a_time", "factorial", "samples", "dataset")
+MEASURES = ("p2p", "kinematics", "bands", "statics")
+POLICIES = ("common", "independent")
+DIRECTIONS = ("down", "up")
+
+
+@dataclass
+class Variant:
+    id: str
+    base: str
+    case: str
+    direction: str
+    seed: int
+    sets: list[str]
+    stop: float
+    params: dict = field(default_factory=dict)
+    label: str = ""
+
+
+@dataclass
+class Study:
+    name: str
+    file: Path
+    bases: dict[str, Path]
+    cases: dict[str, list[str]]
+    directions: list[str]
+    policy: str
+    seed: int
+    repeats: int
+    noise: int
+    measures: list[str]
+    keep_series: bool
+    stop_time: float | None
+    raw: dict
+    labels: dict[str, str] = field(default_factory=dict)        # dataset: case -> class
+    case_directions: dict[str, str] = field(default_factory=dict)
+
+    def variants(self) -> list[Variant]:
+        out = []
+        index = 0
+        for base, path in self.bases.items():
+            spec = load_spec(path)
+            for case, sets in self.cases.items():
+                try:
+                    spec_case = load_spec(path, sets)
+                except ValueError:
+                    spec_case = spec  # a bad case fails in its run and is recorded there
+                for direction in ([self.case_directions[case]] if case in
+                                  self.case_directions else self.directions):
+                    ride, stop = ride_sets(spec_case, direction, sets)
+                    first = case == next(iter(self.cases))
+                    for rep in range(self.repeats + (self.noise if first else 0)):
+                        seed = (self.seed + rep if self.policy == "common"
+                                else int(np.random.SeedSequence([self.seed, index, rep])
+                                         .generate_state(1)[0] % 2**31))
+                        vid = f"{base}__{case}__{direction}__s{seed}"
+                        out.append(Variant(vid, base, case, direction, seed,
+                                           list(sets) + ride, self.stop_time or stop,
+                                           _params(sets), self.labels.get(case, "")))
+                    index += 1
+        return out
+
+
+def _params(sets: list[str]) -> dict:
+    out = {}
+    for s in sets:
+        key, _, value = s.partition("=")
+        try:
+            out[key.strip()] = float(value)
+        except ValueError:
+            out[key.strip()] = value.strip()
+    return out
+
+
+def ride_sets(spec, direction: str, sets: list[str]) -> tuple[list[str], float]:
+    """Overrides for a ride between the lowest and the top landing, and its stop time."""
+    floors = landings_of(spec) or [0.0, float(spec.constants.get("travel", 18.0))]
+    start, target = (len(floors), 1) if direction == "down" else (1, len(floors))
+    x0 = floors[start - 1]
+    c = spec.constants
+    v, a, j = (float(c.get(k, d)) for k, d in (("speed", 1.0), ("acceleration", 0.5),
+                                              ("jerk", 0.64)))
+    distance = abs(floors[-1] - floors[0])
+    stop = float(math.ceil(distance / v + v / a + a / j + 6.0))  # whole seconds
+    given = {s.split("=", 1)[0] for s in sets}
+    ride = [f"controller.start_floor={start}", f"controller.target_floor={target}",
+            f"car.initial_position={x0!r}", f"hoisting.initial_position={x0!r}"]
+    return [r for r in ride if r.split("=", 1)[0] not in given], stop
+
+
+def _draw(rng, dist: dict, where: str):
+    (name, arg), = dist.items()
+    if name == "uniform":
+        return float(rng.uniform(*arg))
+    if name == "normal":
+        return float(rng.normal(*arg))
+    if name == "choice":
+        return arg[int(rng.integers(len(arg)))]
+    raise StudyError(f"{where}: {name!r} (valid: uniform, normal, choice)")
+
+
+def _dataset(body, where: str) -> tuple[dict, dict, dict]:
+    """Cases, their labels and their directions of a labelled fault dataset."""
+    n, classes = body.get("runs_per_class"), body.get("classes") or {}
+    if not isinstance(n, int) or n < 1 or not isinstance(classes, dict) or not classes:
+        raise StudyError(f"{where}: dataset: runs_per_class (a positive integer) and classes")
+    rng = np.random.default_rng(body.get("seed", 0))
+    cases, labels, directions = {}, {}, {}
+    for label, params in classes.items():
+        for i in range(n):
+            case = f"{label}__{i:04d}"
+            sets = [f"{k}={_draw(rng, d, f'{where}: dataset.classes.{label}.{k}')}"
+                    for k, d in (params or {}).items()]
+            for k, d in (body.get("nuisance") or {}).items():
+                value = _draw(rng, d, f"{where}: dataset.nuisance.{k}")
+                if k == "direction":
+                    if value not in DIRECTIONS:
+                        raise StudyError(f"{where}: dataset.nuisance.direction: {value!r}")
+                    directions[case] = value
+                else:
+                    sets.append(f"{k}={value}")
+            cases[case], labels[case] = sets + list(body.get("fixed") or []), str(label)
+    return cases, labels, directions
+
+
+def _cases(kind: str, body, where: str) -> dict[str, list[str]]:
+    if kind == "one_at_a_time":
+        if not isinstance(body, dict) or not body:
+            raise StudyError(f"{where}: one_at_a_time: a mapping case -> [--set ...]")
+        return {str(k): [str(s) for s in (v or [])] for k, v in body.items()}
+    if kind == "factorial":
+        if not isinstance(body, dict) or not body:
+            raise StudyError(f"{where}: factorial: a mapping parameter -> [values]")
+        keys = list(body)
+        cases = {}
+        for combo in itertools.product(*(body[k] for k in keys)):
+            sets = [f"{k}={v}" for k, v in zip(keys, combo)]
+            cases["__".join(f"{k.split('.')[-1]}_{v}" for k, v in zip(keys, combo))] = sets
+        return cases
+    n, seed, params = body.get("n"), body.get("seed", 0), body.get("parameters") or {}
+    if not isinstance(n, int) or n < 1 or not params:
+        raise StudyError(f"{where}: samples: n (a positive integer) and parameters needed")
+    rng = np.random.default_rng(seed)
+    cases = {}
+    for i in range(n):
+        sets = []
+        for key, dist in params.items():
+            sets.append(f"{key}={_draw(rng, dist, f'{where}: samples.parameters.{key}')}")
+        cases[f"sample_{i:04d}"] = sets
+    return cases
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and check a study; every error names the file and the field."""
+    path = Path(path)
+    try:
+        raw = plain(load_yaml(path))
+    except YamlError as exc:
+        raise StudyError(str(exc)) from None
+    where = str(path)
+    if not isinstance(raw, dict):
+        raise StudyError(f"{where}: a study is a mapping")
+    bases = raw.get("bases")
+    if not isinstance(bases, dict) or not bases:
+        raise StudyError(f"{where}: bases: a mapping label -> system spec")
+    base_paths = {}
+    for label, rel in bases.items():
+        p = (path.parent / str(rel)).resolve()
+        if not p.is_file():
+            raise StudyError(f"{where}: bases.{label}: no file {p}")
+        base_paths[str(label)] = p
+    variants = raw.get("variants")
+    if not isinstance(variants, dict) or len(variants) != 1 or next(iter(variants)) not in KINDS:
+        raise StudyError(f"{where}: variants: one of {', '.join(KINDS)}")
+    kind, body = next(iter(variants.items()))
+    labels: dict = {}
+    case_dirs: dict = {}
+    if kind == "dataset":
+        if not isinstance(body, dict):
+            raise StudyError(f"{where}: variants.dataset: a mapping")
+        cases, labels, case_dirs = _dataset(body, f"{where}: variants")
+    else:
+        cases = _cases(kind, body, f"{where}: variants")
+    directions = raw.get("directions", ["down"])
+    if not directions or any(d not in DIRECTIONS for d in directions):
+        raise StudyError(f"{where}: directions: {directions!r} (valid: down, up)")
+    seeds = raw.get("seeds") or {}
+    policy = seeds.get("policy", "independent" if kind == "dataset" else "common")
+    if kind == "dataset" and policy != "independent":
+        raise StudyError(f"{where}: seeds.policy: a dataset needs independent seeds (shared "
+                         "noise would let healthy and faulty runs separate trivially)")
+    if policy not in POLICIES:
+        raise StudyError(f"{where}: seeds.policy: {policy!r} (valid: {', '.join(POLICIES)})")
+    measures = raw.get("measures", ["p2p", "kinematics", "bands"])
+    bad = [m for m in measures if m not in MEASURES]
+    if bad:
+        raise StudyError(f"{where}: measures: {bad} (valid: {', '.join(MEASURES)})")
+    repeats = int(seeds.get("repeats", 1))
+    if repeats < 1:
+        raise StudyError(f"{where}: seeds.repeats: {repeats} (at least 1)")
+    return Study(str(raw.get("name", path.stem)), path, base_paths, cases, list(directions),
+                 policy, int(seeds.get("seed", 1)), repeats, int(seeds.get("noise", 0)),
+                 list(measures),
+                 bool(raw.get("keep_series", False)), raw.get("stop_time"), raw, labels,
+                 case_dirs)

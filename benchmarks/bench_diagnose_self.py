@@ -79,21 +79,21 @@ def main() -> None:
         r = run_diagnose(E1, [fit], [held], case / "diagnosis", figures=False)
         wall = time.perf_counter() - t0
         want = "no significant gap" if name == "null" else name
-        right = r["verdict"] == want or (name != "null" and name in r["causes"])
-        chosen = r.get("chosen") or {}
+        right = r.verdict == want or (name != "null" and name in r.causes)
+        chosen = r.chosen or {}
         within = [abs(chosen["parameters"][p] - v) <= 2 * chosen["sigma"][p]
                   for p, v in sets.items() if p in chosen.get("sigma", {})] if right else []
-        row = {"case": name, "verdict": r["verdict"], "right": right,
+        row = {"case": name, "verdict": r.verdict, "right": right,
                "held_shrink": chosen.get("held_shrink"), "within_2sd": all(within) if within
                else None, "fitted": {p: (chosen["parameters"][p], chosen["sigma"][p])
                                      for p in sets if p in chosen.get("sigma", {})},
-               "truth": sets, "simulations": r["simulations"], "seconds": wall}
+               "truth": sets, "simulations": r.simulations, "seconds": wall}
         done.write_text(json.dumps(row, indent=1))
         rows.append(row)
         held_shrink = "-" if row["held_shrink"] is None else f"{row['held_shrink']:.2f}"
-        print(f"{name:24} {'right' if right else 'WRONG':5}  verdict {r['verdict']!r:40} "
+        print(f"{name:24} {'right' if right else 'WRONG':5}  verdict {r.verdict!r:40} "
               f"held-out shrink {held_shrink}  2 sd: {row['within_2sd']}  "
-              f"{r['simulations']} sims  {wall:.0f} s", flush=True)
+              f"{r.simulations} sims  {wall:.0f} s", flush=True)
     effects = [r for r in rows if r["case"] != "null"]
     shrinks = [r["held_shrink"] for r in effects if r["right"]]
     cover = [r["within_2sd"] for r in effects if r["within_2sd"] is not None]

@@ -18,7 +18,7 @@ import tempfile
 from pathlib import Path
 
 from cosim import simulate
-from cosim.spec.model import load_spec
+from cosim.spec.load import load_spec
 
 SPECS = Path(__file__).resolve().parent.parent / "system_specs"
 CASES = {"vendor C controller": SPECS / "examples" / "elevator1_acme_controller.yaml",

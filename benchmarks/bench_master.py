@@ -102,9 +102,9 @@ def master_loop(spec_path: Path, record: bool, out: Path) -> tuple[float, float]
         startup = time.perf_counter() - t0
         if record:
             rec = CsvRecorder(plan, ex, out, {})
-            rec.on_tick(0)
+            rec.started()
             t1 = time.perf_counter()
-            master.run(rec.on_tick)
+            master.run(rec.step_complete)
             rec.close("completed")
         else:
             t1 = time.perf_counter()

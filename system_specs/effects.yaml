@@ -1,8 +1,9 @@
 # The catalogue of unmodelled effects (issue: effects catalogue). Each effect is physics in
 # the FMUs, set by parameters; at its neutral value the run is the nominal run.
 # status: "in the FMUs" (the parameters exist and act) or "to build" (named here, not yet
-# physics: the diagnosis must not offer it until it is). All 17 are in the FMUs; each one's
-# signature is checked in tests/test_effects.py.
+# physics: the diagnosis must not offer it until it is). 17 are in the FMUs; each one's
+# signature is checked in tests/test_effects.py. located (a parameter's, optional): set
+# from where the gap lies (the effect's `locate:`), not fitted.
 # parameters: spec parameter (component.parameter or constants.name) -> unit, neutral value,
 # bounds. signature: where it shows. observability: what makes it visible; confusable: what
 # else looks like it, and what tells them apart. rides (optional): the only kinds of ride
@@ -33,9 +34,16 @@ effects:
     what: A step offset between two rail sections at one joint.
     status: in the FMUs
     parameters:
-      car.rail_step_height: {unit: m, neutral: -1.0e9, bounds: [0.0, 75.0]}
+      car.rail_step_height: {unit: m, neutral: -1.0e9, bounds: [0.0, 75.0], located: height}
       car.rail_step: {unit: m, neutral: 0.0, bounds: [-0.003, 0.003]}
-      car.rail_step_channel: {unit: "1", neutral: 1, bounds: [0, 3]}
+      car.rail_step_channel: {unit: "1", neutral: 1, bounds: [0, 3], located: channel}
+    # where the diagnosis places it before fitting: the 1 m bin of the largest lateral gap
+    # at constant speed, as the rail's height at the bottom shoes (the bin's height, plus
+    # offset, plus the expression over the component's parameters: the bottom shoes above
+    # the car's floor), its axis as the channel. offset 0.5 m: as the first locator had it
+    # (half a bin; not derived). Issue 29 fits the height instead.
+    locate: {offset: 0.5, height: "com_height - shoe_bottom", component: car,
+             channel: {acc_x: 0, acc_y: 1}}
     signature: a lateral transient when the top and then the bottom shoes pass, 2.5 m apart
     observability: accelerations, up and down runs (locked to the same heights)
     confusable: {flat_roller: "a flat roller repeats every roller revolution, a step once per pass"}
@@ -188,3 +196,10 @@ effects:
     signature: constant lateral offsets of g sin(tilt) at standstill, the same at every load
     observability: DC accelerometer at standstill, two loads
     confusable: {load_imbalance: "load tilt changes with the load"}
+  guide_shoe_stiffness:
+    what: The guide shoes' spring stiffness off its nominal value (worn or hardened rollers).
+    status: to build
+    parameters: {}
+    signature: every lateral band scales alike; the rocking modes move
+    observability: lateral accelerations of any run
+    confusable: {rail_misalignment: "misalignment follows the rail joints every 2.5 m; stiffness scales all lateral bands"}

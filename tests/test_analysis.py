@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 from scipy.signal import butter, sosfreqz
 
+from cosim.errors import RecordingError
 from cosim.rides.analysis import analyze, kinematics, spectra
-from cosim.rides.recording import RecordingError, Ride, read_ride
+from cosim.rides.recording import Ride, read_ride
 from cosim.rides.signal import peak_to_peak
 from cosim.rides.weighting import analog_response, sos
 

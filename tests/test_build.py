@@ -13,7 +13,8 @@ from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from cosim.fmi.build import BuildError, build
+from cosim.errors import BuildError
+from cosim.fmi.build import build
 
 
 def test_fixture_fmus_validate_with_units(fixture_fmus):

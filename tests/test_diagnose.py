@@ -9,7 +9,9 @@ leaves."""
 from __future__ import annotations
 
 import ast
+import os
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +32,31 @@ UP = ["controller.start_floor=1", "controller.target_floor=3", "car.initial_posi
 TILT = ["car.sensor_tilt_x=0.02", "car.sensor_tilt_y=-0.015"]
 FLAT = ["car.flat_roller_depth=0.0008"]
 ECC = ["hoisting.sheave_eccentricity=0.0007", "hoisting.sheave_eccentricity_phase=1.0"]
+
+
+TRUTH = Path(__file__).resolve().parent.parent / "benchmarks" / "truth"
+_GUARD = {"on": False}
+
+
+def _no_truth(event: str, args: tuple) -> None:
+    """An audit hook: while on, opening or listing anything under benchmarks/truth fails
+    (as root, file permissions cannot make the folder unreadable; the hook can, in forked
+    workers too)."""
+    if _GUARD["on"] and event in ("open", "os.listdir", "os.scandir") and args and \
+            isinstance(args[0], (str, bytes, Path)) and \
+            str(TRUTH) in str(Path(os.fsdecode(args[0])).resolve()):
+        raise PermissionError(f"the diagnosis read the truth: {args[0]}")
+
+
+sys.addaudithook(_no_truth)
+
+
+@pytest.fixture(autouse=True)
+def truth_unreadable():
+    """Every diagnosis here runs with the benchmark's truth out of reach."""
+    _GUARD["on"] = True
+    yield
+    _GUARD["on"] = False
 
 
 def _recording(tmp: Path, name: str, ride: list[str], sets: list[str], seed: int) -> Path:
@@ -76,13 +103,13 @@ def test_a_slot_ripple_is_found_fitted_and_checked(recordings, tmp_path):
                      figures=True)
     # named first; the supply ripple (confusable: its 2nd harmonic at 40 x rotation sweeps
     # through the same bands as the slots' 36 x while the car decelerates) may be named with it
-    assert r["causes"][0] == "slot_torque_ripple" and set(r["causes"]) <= {
-        "slot_torque_ripple", "supply_torque_ripple"}, r["summary"]
-    c = r["chosen"]
+    assert r.causes[0] == "slot_torque_ripple" and set(r.causes) <= {
+        "slot_torque_ripple", "supply_torque_ripple"}, r.summary
+    c = r.chosen
     fitted, sd = c["parameters"]["drive.ripple_slot"], c["sigma"]["drive.ripple_slot"]
     assert abs(fitted - 20.0) < 2 * sd < 0.5 * fitted, (fitted, sd)  # within 2 sd, a tight sd
     assert c["held_shrink"] >= 0.7 and c["fit_shrink"] >= 0.7
-    assert r["simulations"] <= 40
+    assert r.simulations <= 40
     assert (tmp_path / "diagnosis.json").is_file()
     page = (tmp_path / "report.html").read_text()
     assert "slot_torque_ripple" in page and page.count("data:image/png;base64") == 3
@@ -94,14 +121,14 @@ def test_two_effects_at_once_are_found_and_fitted_together(recordings, tmp_path)
     leaves; both are named, each fitted within 2 sd, within the simulation budget."""
     r = run_diagnose(E1, [recordings["pair"]], [recordings["pair_held"]], tmp_path,
                      figures=False)
-    assert set(r["causes"]) == {"sensor_tilt", "flat_roller"}, r["summary"]
-    c = r["chosen"]
+    assert set(r.causes) == {"sensor_tilt", "flat_roller"}, r.summary
+    c = r.chosen
     for name, truth in (("car.flat_roller_depth", 8e-4), ("car.sensor_tilt_x", 0.02),
                         ("car.sensor_tilt_y", -0.015)):
         fitted, sd = c["parameters"][name], c["sigma"][name]
         assert abs(fitted - truth) < 2 * sd < 0.5 * abs(fitted), (name, fitted, sd)
     assert c["held_shrink"] >= 0.7 and c["fit_shrink"] >= 0.7
-    assert r["simulations"] <= 40
+    assert r.simulations <= 40
 
 
 def test_the_named_cause_is_refined_within_the_budget(recordings, tmp_path):
@@ -109,13 +136,13 @@ def test_the_named_cause_is_refined_within_the_budget(recordings, tmp_path):
     the budget leaves refine it; within 2 sd, at most 40 simulations."""
     r = run_diagnose(E1, [recordings["ecc"]], [recordings["ecc_held"]], tmp_path,
                      figures=False)
-    assert r["causes"] == ["sheave_eccentricity"], r["summary"]
-    c = r["chosen"]
+    assert r.causes == ["sheave_eccentricity"], r.summary
+    c = r.chosen
     fitted, sd = c["parameters"]["hoisting.sheave_eccentricity"], \
         c["sigma"]["hoisting.sheave_eccentricity"]
     assert abs(fitted - 7e-4) < 2 * sd < 0.5 * fitted, (fitted, sd)
-    assert r["simulations"] <= 40
-    assert r["simulations_by_stage"]["the named cause refined"] >= 1, r["log"]
+    assert r.simulations <= 40
+    assert r.simulations_by_stage["the named cause refined"] >= 1, r.log
 
 
 def test_with_the_true_effect_left_out_no_wrong_cause_is_named(recordings, tmp_path):
@@ -126,29 +153,29 @@ def test_with_the_true_effect_left_out_no_wrong_cause_is_named(recordings, tmp_p
     left_out = ["slot_torque_ripple", "supply_torque_ripple", "floor_mode"]
     r = run_diagnose(E1, [recordings["slot"]], [recordings["slot_held"]], tmp_path,
                      exclude=left_out, figures=False)
-    assert r["verdict"] == "unexplained", r["summary"]
-    assert all(e not in c["effects"] for c in r["candidates"] for e in left_out)
+    assert r.verdict == "unexplained", r.summary
+    assert all(e not in c["effects"] for c in r.candidates for e in left_out)
 
 
 def test_a_null_pair_has_no_significant_gap(recordings, tmp_path):
     r = run_diagnose(E1, [recordings["null"]], [recordings["null_held"]], tmp_path,
                      figures=False)
-    assert r["verdict"] == "no significant gap" and r["causes"] == []
-    assert r["simulations"] == 10  # 3 noise seeds and 2 tolerance draws, 2 rides
+    assert r.verdict == "no significant gap" and r.causes == []
+    assert r.simulations == 10  # 3 noise seeds and 2 tolerance draws, 2 rides
     # without a held-out recording: the two parts of the one ride, and it says so
     r = run_diagnose(E1, [recordings["null"]], [], tmp_path / "split", figures=False)
-    assert r["split"] and "no held-out recording" in r["summary"]
-    assert r["verdict"] == "no significant gap"
+    assert r.split and "no held-out recording" in r.summary
+    assert r.verdict == "no significant gap"
 
 
 def test_a_mode_outside_the_catalogue_is_unexplained_where_it_lies(recordings, tmp_path):
     fit = _door_mode(recordings["null"], tmp_path / "door.csv", 3)
     held = _door_mode(recordings["null_held"], tmp_path / "door_held.csv", 4)
     r = run_diagnose(E1, [fit], [held], tmp_path / "out", figures=False)
-    assert r["verdict"] == "unexplained" and r["causes"] == []
-    top = r["where"][0]["where"]
+    assert r.verdict == "unexplained" and r.causes == []
+    top = r.where[0]["where"]
     assert top[1] == "acc_y" and top[3] in ("band_31.6Hz", "band_39.8Hz")
-    assert "acc_y" in r["summary"] and "31.6Hz" in r["summary"]
+    assert "acc_y" in r.summary and "31.6Hz" in r.summary
 
 
 def test_the_diagnosis_code_never_imports_the_truth_model():
@@ -160,3 +187,5 @@ def test_the_diagnosis_code_never_imports_the_truth_model():
             names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
                 [node.module or ""] if isinstance(node, ast.ImportFrom) else []
             assert not any("truth" in n or n.startswith("benchmarks") for n in names), path
+            assert not any(n.startswith("cosim.benchmark") for n in names) or \
+                "diagnosis" not in path.parts, path

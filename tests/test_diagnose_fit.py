@@ -7,7 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.diagnosis.engine import _level_first, _parabola_min
+from cosim.diagnosis.linear import level_first as _level_first
+from cosim.diagnosis.linear import parabola_min as _parabola_min
 
 
 def _j(a: float) -> float:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cosim import read_results, simulate
-from cosim.master.execution import SimulationError
+from cosim.errors import SimulationError
 
 
 def _leftovers() -> set[str]:

@@ -11,13 +11,9 @@ from dataclasses import asdict
 
 import pytest
 
-from cosim.benchmark.gap_benchmark import (
-    BenchmarkError,
-    gap_benchmark,
-    load_book,
-    make_cases,
-    truth_specs,
-)
+from cosim.benchmark.cases import load_book, make_cases, truth_specs
+from cosim.benchmark.gap_benchmark import gap_benchmark
+from cosim.errors import BenchmarkError
 
 SEED = 20261214
 FIXED = ["00_effect_slot_torque_ripple_E1", "11_null_none_E1", "12_outside_bearing_defect_E1"]

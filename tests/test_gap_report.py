@@ -10,11 +10,11 @@ import yaml
 from elevator_helpers import SPECS
 
 from cosim.cli.main import main
-from cosim.gap.report import GapError, run_gap
+from cosim.errors import GapError, RecordingError
+from cosim.gap.report import run_gap
 from cosim.master.run import simulate
-from cosim.rides.recording import RecordingError
 from cosim.rides.synthetic import write_recording
-from cosim.spec.model import load_spec
+from cosim.spec.load import load_spec
 
 E1 = SPECS / "elevator1.yaml"
 
@@ -134,8 +134,8 @@ def test_sidecar_naming_another_elevator_is_reported(tmp_path):
     ride = Ride(t, {a: 0 * t for a in ("acc_x", "acc_y", "acc_z")}, "down", "measured",
                 {"elevator": "elevator9", "run": {"from_floor": 7, "to_floor": 1},
                  "load_kg": 120})
-    sets, warnings, stop = reproduction(E1, ride, ["constants.load=90"])
+    sets, warnings, stop = reproduction(E1, ride, {"constants.load": 90})
     assert any("names elevator 'elevator9'" in w for w in warnings)
     assert any("--set constants.load=90 wins" in w for w in warnings)
-    assert "constants.load=90" in sets and "controller.start_floor=7" in sets
+    assert sets["constants.load"] == 90 and sets["controller.start_floor"] == 7
     assert stop > 20.0

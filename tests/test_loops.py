@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cosim import CheckError, read_results, simulate
-from cosim.master.algorithm import LoopError
+from cosim.errors import LoopError
 
 A1, B1, A2, B2 = 0.5, 1.0, -0.8, 2.0
 

@@ -11,7 +11,7 @@ from scipy.signal import welch
 from cosim.rides.analysis import kinematics
 from cosim.rides.recording import read_ride
 from cosim.rides.synthetic import write_recording
-from cosim.spec.model import load_spec
+from cosim.spec.load import load_spec
 
 
 def test_recording_reads_back_as_the_ride(tmp_path):

@@ -16,8 +16,9 @@ import pytest
 import yaml
 from elevator_helpers import SPECS
 
+from cosim.errors import StudyError
 from cosim.studies.runner import run_study
-from cosim.studies.spec import StudyError, load_study
+from cosim.studies.spec import load_study
 
 SHORT = "controller.landings=0 6"  # a 6 m ride: 15 s simulated, 3 s at constant speed
 

@@ -19,9 +19,8 @@ from elevator_helpers import SPECS
 
 from cosim import read_results, simulate
 from cosim.cli.main import main
-from cosim.exchange.export_fmu import ExportError, export_fmu
-from cosim.master.execution import SimulationError
-from cosim.master.plan import CheckError
+from cosim.errors import CheckError, ExportError, SimulationError
+from cosim.exchange.export_fmu import export_fmu
 from cosim.master.run import prepare
 
 HERE = Path(__file__).resolve().parent

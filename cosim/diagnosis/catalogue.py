@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
+from cosim.diagnosis.thresholds import THRESHOLDS
+from cosim.errors import UserError
+from cosim.spec.expr import evaluate
 from cosim.spec.yamlsrc import YamlError, load_yaml, plain
 
 CATALOGUE = Path(__file__).resolve().parents[2] / "system_specs" / "effects.yaml"
@@ -17,9 +23,9 @@ def load_catalogue(path: Path = CATALOGUE) -> dict[str, dict]:
     try:
         data = load_yaml(path)
     except YamlError as exc:
-        raise ValueError(str(exc)) from None
+        raise UserError(str(exc)) from None
     if not isinstance(data, dict) or not isinstance(data.get("effects"), dict):
-        raise ValueError(f"{path}: expected a mapping with `effects:`")
+        raise UserError(f"{path}: expected a mapping with `effects:`")
     problems = []
     effects = data["effects"]
     for name, e in effects.items():
@@ -38,10 +44,10 @@ def load_catalogue(path: Path = CATALOGUE) -> dict[str, dict]:
             problems.append(f"{where}: effects.{name}.rides: {bad} (valid: "
                             f"{', '.join(RIDES)}; left out: all of them)")
         for other in e.get("confusable") or {}:
-            if other not in effects and other != "guide_shoe_stiffness":
+            if other not in effects:
                 problems.append(f"{where}: effects.{name}.confusable: no effect {other!r}")
     if problems:
-        raise ValueError("\n".join(problems))
+        raise UserError("\n".join(problems))
     return plain(effects)
 
 
@@ -51,5 +57,115 @@ def load_tolerances(path: Path = CATALOGUE) -> dict[str, float]:
     bad = [f"{path}: tolerances.{k}: {v!r} (valid: a number in (0, 0.5), a relative sd)"
            for k, v in data.items() if not isinstance(v, (int, float)) or not 0 < v < 0.5]
     if bad:
-        raise ValueError("\n".join(bad))
+        raise UserError("\n".join(bad))
     return {k: float(v) for k, v in data.items()}
+
+
+def confusable_class(catalogue: dict, name: str) -> frozenset:
+    """The effect with every effect the catalogue calls confusable with it (either way)."""
+    mates = {name, *(catalogue.get(name, {}).get("confusable") or {})}
+    mates |= {o for o, f in catalogue.items() if name in (f.get("confusable") or {})}
+    return frozenset(m for m in mates if m in catalogue)
+
+
+def confusable_classes(catalogue: dict) -> dict[str, frozenset]:
+    """Each effect's confusable class (`confusable_class`), by name."""
+    return {name: confusable_class(catalogue, name) for name in catalogue}
+
+
+def confusable(catalogue: dict, a: str, b: str) -> bool:
+    """Whether the catalogue calls a and b confusable (either way)."""
+    return b in confusable_class(catalogue, a)
+
+
+# -- the catalogue as fit spaces -------------------------------------------------------------
+@dataclass
+class Effect:
+    """One effect as a fit space: its continuous parameters, each moved from neutral towards
+    its probe by a severity a (a = 1: the probe), within the bounds."""
+
+    name: str
+    params: dict[str, tuple[float, float]]  # spec parameter -> (neutral, probe)
+    lo: float  # the range of the severity a
+    hi: float
+    fixed: dict[str, float] = field(default_factory=dict)  # set with the effect, not fitted
+    confusable: tuple[str, ...] = ()
+    bounds: dict[str, tuple[float, float]] = field(default_factory=dict)  # each one's a range
+
+    def sets(self, a: float) -> dict[str, float]:
+        return {**self.fixed, **{p: float(n + a * (q - n)) for p, (n, q) in self.params.items()}}
+
+    def severities(self, sets: dict[str, float]) -> np.ndarray:
+        """Each parameter's a in `sets` (what `sets_each` takes)."""
+        return np.array([(sets[p] - n) / (q - n) for p, (n, q) in self.params.items()])
+
+    def sets_each(self, a: dict[str, float]) -> dict[str, float]:
+        """Each parameter at its own a (those not given at neutral)."""
+        return {**self.fixed, **{p: float(n + a.get(p, 0.0) * (q - n))  # not numpy's repr
+                                 for p, (n, q) in self.params.items()}}
+
+
+def _discrete(p: dict) -> bool:
+    return isinstance(p["neutral"], int) and all(isinstance(b, int) for b in p["bounds"])
+
+
+def located(e: dict, spec, where: dict | None) -> dict[str, float]:
+    """The `located:` parameters of an effect from where the gap lies (`where`: the lateral
+    bin's height and axis; None or {}: the middle of the bounds and the first channel),
+    by the effect's `locate:` (a height offset over a component's parameters, the channel
+    by axis)."""
+    how, out = e.get("locate") or {}, {}
+    for pname, p in (e.get("parameters") or {}).items():
+        kind = p.get("located")
+        lo, hi = (float(b) for b in p["bounds"])
+        if kind == "height":
+            out[pname] = 0.5 * (lo + hi)
+            if where and "height" in where:
+                comp = spec.components.get(how.get("component", ""))
+                names = {k: float(v) for k, v in (comp.parameters if comp else {}).items()
+                         if isinstance(v, (int, float)) and not isinstance(v, bool)}
+                out[pname] = where["height"] + float(how.get("offset", 0.0)) + evaluate(
+                    str(how.get("height", "0")), names)
+        elif kind == "channel":
+            channels = how.get("channel") or {}
+            out[pname] = channels.get(where.get("axis"), 1) if where else 1
+    return out
+
+
+def effects_from(catalogue: dict, spec, exclude: set[str], where: dict,
+                 rides: set[str] | None = None, probe: float = THRESHOLDS.probe
+                 ) -> list[Effect]:
+    """One fit space per effect: its continuous parameters moved together from neutral
+    towards the probe (`probe` of the way to the bound); discrete ones stay neutral, and
+    `located:` ones are set from `where` the gap lies (`located`). `rides`: the kinds of
+    ride recorded (an effect whose `rides:` has none of them is left out)."""
+    out = []
+    for name, e in catalogue.items():
+        if e.get("status") != "in the FMUs" or name in exclude:
+            continue
+        if rides is not None and e.get("rides") and not rides & set(e["rides"]):
+            continue
+        params, fixed = {}, {}
+        for pname, p in (e.get("parameters") or {}).items():
+            comp = pname.split(".")[0]
+            if comp != "constants" and comp not in spec.components:
+                break  # the spec lacks the component: not this elevator's effect
+            lo, hi = (float(b) for b in p["bounds"])
+            neutral = p["neutral"]
+            if p.get("located"):
+                fixed[pname] = located(e, spec, where)[pname]
+            elif _discrete(p):
+                continue
+            elif lo <= float(neutral) <= hi:
+                params[pname] = (float(neutral), float(neutral) + probe * (hi - float(neutral))
+                                 if hi > float(neutral) else float(neutral) - probe *
+                                 (float(neutral) - lo), lo, hi)
+        else:
+            if not params:
+                continue
+            each = {k: tuple(sorted(((lo - n) / (q - n), (hi - n) / (q - n))))
+                    for k, (n, q, lo, hi) in params.items()}
+            a_lo, a_hi = max(b[0] for b in each.values()), min(b[1] for b in each.values())
+            out.append(Effect(name, {k: (v[0], v[1]) for k, v in params.items()}, a_lo, a_hi,
+                              fixed, tuple(e.get("confusable") or ()), each))
+    return out

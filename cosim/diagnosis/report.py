@@ -1,70 +1,78 @@
 """`cosim diagnose` end to end: recordings in, DIR/diagnosis.json, a self-contained
-DIR/report.html and a short verdict out (`cosim.diagnose` does the work)."""
+DIR/report.html and a short verdict out (`cosim.diagnosis.engine` does the work)."""
 
 from __future__ import annotations
 
 import html
 import json
 import math
+import os
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 from scipy.signal import welch
 
-from cosim.diagnosis.engine import LEFT_Z, Diagnosis, load_recordings
+from cosim.diagnosis.engine import Diagnosis
+from cosim.diagnosis.result import DiagnosisResult, plain
+from cosim.diagnosis.runs import load_recordings
+from cosim.diagnosis.thresholds import THRESHOLDS
 from cosim.gap.metric import gap
 from cosim.rides.analysis import AXES, filtered, kinematics
 
 
 def run_diagnose(spec: Path, measured: list[Path], holdout: list[Path], out: Path,
-                 sets: list[str] | None = None, workers: int = 2,
+                 sets: Mapping[str, object] | None = None, workers: int = 2,
                  exclude: list[str] | None = None, catalogue: dict | None = None,
-                 figures: bool = True) -> dict:
+                 figures: bool = True, keep_runs: bool = False) -> DiagnosisResult:
+    """Diagnose the recordings against the spec (`sets`: overrides that win over the
+    recordings' sidecars); writes DIR/diagnosis.json and DIR/report.html."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    fits = load_recordings(spec, measured, sets or [], "fit")
-    holds = load_recordings(spec, holdout, sets or [], "held")
-    d = Diagnosis(spec, fits, holds, out, workers, catalogue, set(exclude or ()))
+    fits = load_recordings(spec, measured, dict(sets or {}), "fit")
+    holds = load_recordings(spec, holdout, dict(sets or {}), "held")
+    d = Diagnosis(spec, fits, holds, out, workers, catalogue, set(exclude or ()),
+                  keep_runs=keep_runs)
     result = d.run()
-    result["summary"] = summary(result)
-    (out / "diagnosis.json").write_text(json.dumps(result, indent=1, default=_plain),
-                                        encoding="utf-8")
-    (out / "report.html").write_text(_html(d, result, figures), encoding="utf-8")
+    result.summary = summary(result)
+    _write(out / "diagnosis.json", json.dumps(result.to_json(), indent=1, default=plain))
+    _write(out / "report.html", _html(d, result, figures))
     return result
 
 
-def _plain(x):
-    if isinstance(x, (np.floating, np.integer)):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    return str(x)
+def _write(path: Path, text: str) -> None:
+    """Whole or not at all: a file a reader finds is complete."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
 
 
-def summary(result: dict) -> str:
-    head = (f"gap {result['gap_before']:.3f} (floor {result['floor']:.3f}) on the fitting "
-            f"recording(s), {result['held_gap_before']:.3f} (floor {result['held_floor']:.3f})"
+def summary(result: DiagnosisResult) -> str:
+    head = (f"gap {result.gap_before:.3f} (floor {result.floor:.3f}) on the fitting "
+            f"recording(s), {result.held_gap_before:.3f} (floor {result.held_floor:.3f})"
             " held out")
-    if result["split"]:
+    if result.failed_runs:
+        head += f"; {len(result.failed_runs)} simulations failed"
+    if result.split:
         head += " (no held-out recording: fitted on the first part of each ride, checked on " \
                 "the second)"
     where = ", ".join(f"{'/'.join(map(str, w['where'][1:]))} ({100 * w['share']:.0f} %)"
-                      for w in result["where"][:3])
-    verdict = result["verdict"]
+                      for w in result.where[:3])
+    verdict = result.verdict
     if verdict == "no significant gap":
         return f"verdict: no significant gap; {head}"
     if verdict == "unexplained":
         return f"verdict: unexplained; {head}; the gap lies in {where}"
-    c = result["chosen"]
+    c = result.chosen
     params = ", ".join(f"{k} = {v:.4g} ± {c['sigma'].get(k, math.nan):.2g}"
                        for k, v in c["parameters"].items() if k in c["sigma"])
-    left = [w for w in c.get("held_where") or [] if w["z"] >= LEFT_Z]
+    left = [w for w in c.get("held_where") or [] if w["z"] >= THRESHOLDS.left_z]
     leaves = "; it leaves " + ", ".join(f"{'/'.join(map(str, w['where'][1:]))} "
                                         f"{w['z']:.1f} scatters off" for w in left) \
         if left else ""
     return (f"verdict: {verdict} ({params}); gap shrinks {100 * c['fit_shrink']:.0f} % "
             f"fitted, {100 * c['held_shrink']:.0f} % held out{leaves}; {head}; "
-            f"{result['simulations']} simulations")
+            f"{result.simulations} simulations")
 
 
 def _figure(fig) -> str:
@@ -79,14 +87,14 @@ def _figure(fig) -> str:
     return base64.b64encode(buf.getvalue()).decode()
 
 
-def _figures(d: Diagnosis, result: dict) -> list[tuple[str, str]]:
+def _figures(d: Diagnosis, result: DiagnosisResult) -> list[tuple[str, str]]:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     rec = d.fits[0]
-    chosen = result.get("chosen")
+    chosen = result.chosen
     sets = chosen["parameters"] if chosen else {}
     before, after = d.sims.rides([(rec, {}, d.seed), (rec, sets, d.seed)])
     rides = [("measured", rec.ride), ("model before", before)]
@@ -129,11 +137,11 @@ def _figures(d: Diagnosis, result: dict) -> list[tuple[str, str]]:
     return imgs
 
 
-def _html(d: Diagnosis, result: dict, figures: bool) -> str:
+def _html(d: Diagnosis, result: DiagnosisResult, figures: bool) -> str:
     rows = "".join(
         f"<tr><td>{html.escape(s['effect'])}</td><td>{100 * s['predicted_shrink']:.0f} %</td>"
         f"<td>{html.escape(', '.join(f'{k}={v:.3g}' for k, v in s['probe'].items()))}</td></tr>"
-        for s in result.get("ranking", []))
+        for s in result.ranking)
     cands = "".join(
         f"<tr><td>{html.escape(' + '.join(c['effects']))}</td><td>"
         + html.escape(", ".join(f"{k} = {v:.4g} ± {c['sigma'].get(k, math.nan):.2g}"
@@ -141,10 +149,10 @@ def _html(d: Diagnosis, result: dict, figures: bool) -> str:
         + f"</td><td>{100 * c['fit_shrink']:.0f} %</td><td>"
         + ("not run (fit shrink too small)" if math.isnan(c["held_shrink"]) else
            f"{100 * c['held_shrink']:.0f} %") + "</td></tr>"
-        for c in result.get("candidates", []))
+        for c in result.candidates)
     where = "".join(f"<li>{html.escape('/'.join(map(str, w['where'])))}: "
                     f"{w['value']:+.2f} ({100 * w['share']:.0f} %)</li>"
-                    for w in result["where"])
+                    for w in result.where)
     imgs = ""
     if figures:
         try:
@@ -155,8 +163,8 @@ def _html(d: Diagnosis, result: dict, figures: bool) -> str:
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>diagnosis</title>"
             f"<style>body{{font-family:sans-serif;max-width:1100px;margin:auto}}"
             f"td,th{{padding:2px 8px;border-bottom:1px solid #ddd}}</style></head><body>"
-            f"<h1>Diagnosis: {html.escape(result['verdict'])}</h1>"
-            f"<p>{html.escape(result['summary'])}</p>"
+            f"<h1>Diagnosis: {html.escape(result.verdict)}</h1>"
+            f"<p>{html.escape(result.summary)}</p>"
             f"<h2>Where the gap lies (before)</h2><ul>{where}</ul>"
             f"<h2>Fitted candidates</h2><table><tr><th>effects</th><th>parameters (1 sd)</th>"
             f"<th>shrink, fitted</th><th>shrink, held out</th></tr>{cands}</table>"

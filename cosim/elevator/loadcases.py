@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from cosim.errors import UserError
 from cosim.master.results import Results
 from cosim.rides.signal import G_MG, lowpass, peak_to_peak
 
@@ -25,7 +26,7 @@ STOPPED = 0.1         # rad/s
 
 def sampled_column(res: Results, name: str) -> tuple[np.ndarray, np.ndarray]:
     if name not in res.columns:
-        raise ValueError(f"results lack the column {name!r}: record it in the load-case spec")
+        raise UserError(f"results lack the column {name!r}: record it in the load-case spec")
     v = res[name]
     keep = ~np.isnan(v)
     return res.time[keep], v[keep]
@@ -37,7 +38,7 @@ def sag_bounce(res: Results, t_load: float, t_unload: float) -> dict:
     before = (t > t_load - 1.0) & (t <= t_load)
     loaded = (t > t_load + SAG_SETTLE) & (t <= t_unload)
     if not before.any() or not loaded.any():
-        raise ValueError(f"the run must cover {t_load - 1.0} s to {t_unload} s (it ends at "
+        raise UserError(f"the run must cover {t_load - 1.0} s to {t_unload} s (it ends at "
                          f"{t[-1]:.2f} s)")
     ta, a = sampled_column(res, "car.acc_z")
     fs = 1.0 / float(np.median(np.diff(ta)))
@@ -54,11 +55,11 @@ def buffer_run(res: Results, buffer: str = "car") -> dict:
     """Impact, velocities through it and the buffer force of a car or counterweight buffer
     run (buffer: "car" or "cwt")."""
     if buffer not in ("car", "cwt"):
-        raise ValueError(f"buffer = {buffer!r}: valid are 'car' and 'cwt'")
+        raise UserError(f"buffer = {buffer!r}: valid are 'car' and 'cwt'")
     t, f = sampled_column(res, f"safety.{buffer}_buffer_force")
     hit = np.flatnonzero(f > 0)
     if not len(hit):
-        raise ValueError(f"the {buffer} never met its buffer (the run ends at {t[-1]:.2f} s)")
+        raise UserError(f"the {buffer} never met its buffer (the run ends at {t[-1]:.2f} s)")
     _, start = sampled_column(res, "controller.t_motion_start")
     t_start = float(start[-1])
     tv, v = sampled_column(res, "car.velocity")

@@ -28,7 +28,7 @@ from cosim.elevator.loadcases import (
 )
 from cosim.master.results import Results, read_results
 from cosim.master.run import simulate
-from cosim.spec.model import load_spec
+from cosim.spec.load import load_spec
 
 SPECS = CATALOGUE.parent
 # the effects behind the thesis' lines, at plausible sizes (ripple 3-5 % of the ~300 N.m

@@ -9,6 +9,7 @@ import ctypes
 from contextlib import ExitStack
 from pathlib import Path
 
+from cosim.errors import UserError
 from cosim.fmi.description import Variable
 from cosim.master.algorithm import Master
 from cosim.master.execution import Execution
@@ -23,7 +24,7 @@ class EmbeddedSystem:
     def __init__(self, spec_file: str | Path, inputs: list[str], outputs: list[str],
                  start: float = 0.0, stop: float | None = None, seed: int | None = None):
         from cosim.master.run import prepare
-        from cosim.spec.model import load_spec
+        from cosim.spec.load import load_spec
 
         spec = load_spec(spec_file)
         spec.experiment.record = []
@@ -79,10 +80,10 @@ class EmbeddedSystem:
         """Step the system to t_end (a whole number of base steps from the start)."""
         k_end = round((t_end - self.start) / self.h)
         if abs(self.start + k_end * self.h - t_end) > _TOL * max(1.0, abs(t_end)):
-            raise ValueError(f"communication point {t_end:g} s is not a whole number of the "
+            raise UserError(f"communication point {t_end:g} s is not a whole number of the "
                              f"system's base step {self.h:g} s from {self.start:g} s")
         if k_end > self.plan.n_ticks:
-            raise ValueError(f"{t_end:g} s is past the experiment's stop "
+            raise UserError(f"{t_end:g} s is past the experiment's stop "
                              f"{self.plan.spec.experiment.stop:g} s (set the FMU's stop time)")
         self.master.advance(self.k, k_end)
         self.k = k_end

@@ -19,6 +19,7 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
+from cosim.errors import UserError
 from cosim.master.plan import Plan
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -146,7 +147,7 @@ def export_ssp(plan: Plan, out: str | Path) -> Path:
     """Write the plan's system as OUT.ssp (atomically: nothing half-written is left)."""
     out = Path(out)
     if out.suffix != ".ssp":
-        raise ValueError(f"{out}: an SSP package is a .ssp file")
+        raise UserError(f"{out}: an SSP package is a .ssp file")
     sources = {comp: f"resources/{info.path.name}" for comp, info in plan.infos.items()}
     tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
     try:

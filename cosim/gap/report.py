@@ -12,154 +12,19 @@ import base64
 import html
 import json
 import math
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
-from scipy.signal import find_peaks, welch
+from scipy.signal import welch
 
-from cosim.errors import GapError
 from cosim.gap.metric import Gap, gap
+from cosim.gap.reproduce import align, reproduction, shift
+from cosim.gap.shaft import along_shaft, line_differences
 from cosim.master.run import simulate
 from cosim.rides.analysis import AXES, filtered, kinematics
 from cosim.rides.recording import Ride, read_ride
-from cosim.rides.report import landings_of
-from cosim.spec.model import load_spec
-
-
-def _landings(spec) -> list[float]:
-    floors = landings_of(spec)
-    if not floors:
-        raise GapError(f"{spec.file}: the spec has no controller with landings: it cannot "
-                       "reproduce a ride")
-    return floors
-
-
-def reproduction(spec_path: Path, ride: Ride, sets: list[str]) -> tuple[list[str], list[str],
-                                                                         float]:
-    """The --set overrides that make the spec run the recorded ride, warnings, stop time."""
-    spec = load_spec(spec_path)
-    floors = _landings(spec)
-    side = ride.meta or {}
-    warnings_: list[str] = []
-    named = side.get("elevator")
-    if named and named != spec.name:
-        warnings_.append(f"the recording's sidecar names elevator {named!r}; the spec given is "
-                         f"{spec.name!r} ({spec.file.name}): the spec is used")
-    run = side.get("run") or {}
-    warnings: list[str] = warnings_
-    wanted: dict[str, str] = {}
-    f0, f1 = run.get("from_floor"), run.get("to_floor")
-    if f0 is None or f1 is None:
-        raise GapError("the recording's sidecar gives no run.from_floor / run.to_floor: "
-                       "the model cannot know which ride to simulate")
-    for f in (f0, f1):
-        if not isinstance(f, int) or not 1 <= f <= len(floors):
-            raise GapError(f"run floors {f0} -> {f1}: the spec {spec.file.name} has floors "
-                           f"1..{len(floors)} (the run is outside its shaft)")
-    want_dir = "up" if f1 > f0 else "down"
-    if ride.direction in ("up", "down") and ride.direction != want_dir:
-        raise GapError(f"run.direction {ride.direction} but floors {f0} -> {f1} go {want_dir}")
-    wanted["controller.start_floor"] = str(f0)
-    wanted["controller.target_floor"] = str(f1)
-    x0 = floors[f0 - 1]
-    wanted["car.initial_position"] = repr(x0)
-    wanted["hoisting.initial_position"] = repr(x0)
-    if side.get("load_kg") is not None:
-        wanted["constants.load"] = repr(float(side["load_kg"]))
-    prof = side.get("profile") or {}
-    for k in ("speed", "acceleration", "jerk"):
-        if k in prof:
-            wanted[f"constants.{k}"] = repr(float(prof[k]))
-    given = {s.split("=", 1)[0].strip(): s.split("=", 1)[1].strip() for s in sets}
-    for key, value in wanted.items():
-        if key in given and given[key] != value:
-            warnings.append(f"--set {key}={given[key]} wins over the sidecar's {value}")
-    merged = {**wanted, **given}
-    v = float(merged.get("constants.speed", 1.0))
-    a = float(merged.get("constants.acceleration", 0.5))
-    j = float(merged.get("constants.jerk", 0.64))
-    distance = abs(floors[f1 - 1] - x0)
-    stop = distance / v + v / a + a / j + 6.0
-    return [f"{k}={v}" for k, v in merged.items()], warnings, stop
-
-
-def _align(measured: Ride, simulated: Ride) -> float:
-    """The clock offset (s) to add to the simulation's time to match the recording: the
-    moments the car passes 5 % of its top speed (a creep of a few mm/s as the brake opens
-    would move the start of motion by tenths of a second)."""
-    def going(ride: Ride) -> float:
-        v = np.abs(kinematics(ride)["velocity"])
-        return float(ride.t[int(np.argmax(v > 0.05 * v.max()))]) if v.max() > 0 else 0.0
-    return going(measured) - going(simulated)
-
-
-def _shift(ride: Ride, offset: float) -> Ride:
-    ride.t = ride.t + offset
-    keep = ride.t >= 0
-    ride.t = ride.t[keep]
-    ride.channels = {k: v[keep] for k, v in ride.channels.items()}
-    return ride
-
-
-def along_shaft(measured: Ride, simulated: Ride, pm: dict, ps: dict, bin_m: float = 1.0
-                ) -> list[dict]:
-    """Per axis and 1 m height bin at constant speed: ln of the RMS ratio (thesis filter);
-    pm, ps: the rides' kinematics."""
-    out = []
-    if "constant_speed" not in pm["phases"] or "constant_speed" not in ps["phases"]:
-        return out
-    for axis in AXES:
-        ya, yb = filtered(measured, axis, "thesis"), filtered(simulated, axis, "thesis")
-        (a0, a1), (b0, b1) = pm["phases"]["constant_speed"], ps["phases"]["constant_speed"]
-        ha, hb = pm["position"], ps["position"]
-        ma, mb = (measured.t >= a0) & (measured.t <= a1), (simulated.t >= b0) & \
-            (simulated.t <= b1)
-        lo = max(ha[ma].min(), hb[mb].min())
-        hi = min(ha[ma].max(), hb[mb].max())
-        for h in np.arange(math.floor(lo), math.ceil(hi), bin_m):
-            sa = ma & (ha >= h) & (ha < h + bin_m)
-            sb = mb & (hb >= h) & (hb < h + bin_m)
-            if sa.sum() < 10 or sb.sum() < 10:
-                continue
-            ra = max(float(np.std(ya[sa])), 1e-5)
-            rb = max(float(np.std(yb[sb])), 1e-5)
-            since = float(np.mean(measured.t[sa])) - pm["figures"]["start_s"]
-            out.append({"axis": axis, "height_m": float(h + bin_m / 2),
-                        "time_after_start_s": since, "log_rms_ratio": math.log(ra / rb)})
-    return out
-
-
-def line_differences(measured: Ride, simulated: Ride, pm: dict, ps: dict,
-                     f_rot: float | None) -> list[dict]:
-    """Spectral peaks (constant speed) present in one ride and absent or 3x off in the other;
-    pm, ps: the rides' kinematics."""
-    out = []
-    if "constant_speed" not in pm["phases"] or "constant_speed" not in ps["phases"]:
-        return out
-    for axis in AXES:
-        spectra = []
-        for ride, kin in ((measured, pm), (simulated, ps)):
-            a0, a1 = kin["phases"]["constant_speed"]
-            m = (ride.t >= a0) & (ride.t <= a1)
-            x = ride[axis][m]
-            f, p = welch(x - x.mean(), fs=ride.fs, nperseg=int(min(len(x), 2 * ride.fs)))
-            spectra.append((f, p))
-        for k, (f, p) in enumerate(spectra):
-            other_f, other_p = spectra[1 - k]
-            band = f <= min(100.0, 0.4 * min(measured.fs, simulated.fs))
-            idx, _ = find_peaks(p[band], prominence=np.median(p[band]) * 20)
-            for i in idx:
-                there = np.interp(f[i], other_f, other_p)
-                ratio = p[i] / max(there, 1e-16)
-                if ratio > 9.0:  # 3x in amplitude
-                    item = {"axis": axis, "frequency_hz": float(f[i]),
-                            "in": "measured" if k == 0 else "simulated",
-                            "amplitude_m_s2": float(math.sqrt(p[i] * (f[1] - f[0]) * 2)),
-                            "amplitude_ratio": float(math.sqrt(ratio))}
-                    if f_rot:
-                        item["order"] = float(f[i] / f_rot)
-                    out.append(item)
-    return sorted(out, key=lambda d: -d["amplitude_ratio"])[:20]
+from cosim.spec.load import load_spec
 
 
 def _figure(fig) -> str:
@@ -246,10 +111,10 @@ def _report_html(out: Path, result: dict, measured: Ride, simulated: Ride, g: Ga
     (out / "report.html").write_text(page, encoding="utf-8")
 
 
-def run_gap(spec_path: Path, measured_path: Path, out: Path, sets: list[str] | None = None,
-            figures: bool = True) -> dict:
+def run_gap(spec_path: Path, measured_path: Path, out: Path,
+            sets: Mapping[str, object] | None = None, figures: bool = True) -> dict:
     measured = read_ride(measured_path)
-    overrides, warnings, stop = reproduction(spec_path, measured, sets or [])
+    overrides, warnings, stop = reproduction(spec_path, measured, sets or {})
     out.mkdir(parents=True, exist_ok=True)
     seed = int(load_spec(spec_path).experiment.seed)
     sims = []
@@ -257,8 +122,8 @@ def run_gap(spec_path: Path, measured_path: Path, out: Path, sets: list[str] | N
         r = simulate(spec_path, out / f"simulated_{k}.csv", overrides=overrides,
                      stop_time=round(stop, 3), seed=seed + k)
         sims.append(read_ride(r.csv))
-    offset = _align(measured, sims[0])
-    sims = [_shift(s, offset) for s in sims]
+    offset = align(measured, sims[0])
+    sims = [shift(s, offset) for s in sims]
     g, floor = gap(measured, sims[0]), gap(sims[1], sims[0]).total
     km, ks = kinematics(measured), kinematics(sims[0])  # once, for the maps below
     spec = load_spec(spec_path, overrides)
@@ -324,8 +189,8 @@ def locking(rides: list[dict], threshold: float = 0.3) -> list[dict]:
     return unique
 
 
-def run_gaps(spec_path: Path, measured: list[Path], out: Path, sets: list[str] | None = None,
-             figures: bool = True) -> dict:
+def run_gaps(spec_path: Path, measured: list[Path], out: Path,
+             sets: Mapping[str, object] | None = None, figures: bool = True) -> dict:
     """`cosim gap` over one or more rides of one elevator; with several, event locking."""
     if len(measured) == 1:
         result = run_gap(spec_path, measured[0], out, sets, figures)

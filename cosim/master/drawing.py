@@ -6,6 +6,7 @@ from pathlib import Path
 
 import networkx as nx
 
+from cosim.errors import UserError
 from cosim.master.plan import Plan
 
 
@@ -29,14 +30,14 @@ def draw_graph(plan: Plan, out: Path) -> None:
         out.write_text(to_dot(plan), encoding="utf-8")
         return
     if out.suffix != ".png":
-        raise ValueError(f"{out}: graph output must end in .png or .dot")
+        raise UserError(f"{out}: graph output must end in .png or .dot")
     try:
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise ValueError("drawing a PNG needs matplotlib: pip install 'elevator-cosim[figures]'"
+        raise UserError("drawing a PNG needs matplotlib: pip install 'elevator-cosim[figures]'"
                          " (or write .dot)") from None
     g = plan.graph
     pos = nx.circular_layout(g) if len(g) > 2 else nx.spring_layout(g, seed=1)

@@ -4,7 +4,8 @@ and unit, the scale between them, and what is left unmatched."""
 
 from __future__ import annotations
 
-from cosim.master.plan import Plan, view
+from cosim.master.plan import Plan
+from cosim.master.ports import view
 
 
 def _unit(var) -> str:

@@ -1,11 +1,15 @@
-"""Observers: the results file, streamed while the run goes.
+"""Observers (after libcosim's): what watches an execution, told when it has started (the
+FMUs initialised, tick 0), after every base step, and once when it has ended, however.
 
-CSV with `time` and one `component.variable` column per recorded variable; a variable
-recorded at a coarser interval leaves its cell empty on the rows between its samples.
+`CsvRecorder` streams the results file: CSV with `time` and one `component.variable` column
+per recorded variable; a variable recorded at a coarser interval leaves its cell empty on the
+rows between its samples.
 Rows gather in a fixed block and go to the file when the block is full or when
 `flush_interval` seconds of wall time have passed, so memory does not grow with the run and
 a run killed from outside loses at most that much. A sidecar YAML with the same stem
 carries units, intervals, the spec, seeds, FMU hashes, the package version and the status.
+`MemoryRecorder` keeps the same samples in memory and gives them as `Results` (NaN where a
+column was not sampled), bit for bit what reading the CSV back gives.
 """
 
 from __future__ import annotations
@@ -14,12 +18,15 @@ import ctypes
 import os
 import time
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 import yaml
 
+from cosim.errors import UserError
 from cosim.master.execution import Execution
 from cosim.master.plan import Plan
+from cosim.master.results import Results
 
 BLOCK_ROWS = 4096
 FORMAT = "cosim-results/1"
@@ -33,13 +40,13 @@ def check_output(csv_path: Path, spec_file: Path) -> None:
     """Refuse an output whose sidecar would overwrite the spec or a file that is not ours."""
     side = sidecar_path(Path(csv_path)).resolve()
     if side == Path(spec_file).resolve():
-        raise ValueError(f"--out {csv_path}: its sidecar {side.name} would overwrite the spec; "
+        raise UserError(f"--out {csv_path}: its sidecar {side.name} would overwrite the spec; "
                          "choose another name or folder")
     if side.is_file():
         with open(side, encoding="utf-8", errors="replace") as f:
             head = f.read(64)
         if not head.startswith(f"format: {FORMAT}"):
-            raise ValueError(f"--out {csv_path}: {side} exists and is not a results sidecar; "
+            raise UserError(f"--out {csv_path}: {side} exists and is not a results sidecar; "
                              "it would be overwritten (choose another name)")
 
 
@@ -49,10 +56,23 @@ def _write_atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-class CsvRecorder:
-    def __init__(self, plan: Plan, execution: Execution, path: Path, meta: dict):
-        self.plan, self.path = plan, Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+class Observer(Protocol):
+    """Preconditions: `started` before the first `step_complete`; `finished` exactly once,
+    also after a failure (then with the error)."""
+
+    def started(self) -> None: ...
+
+    def step_complete(self, k: int) -> None: ...
+
+    def finished(self, status: str, **extra: object) -> None: ...
+
+
+class _Sampler:
+    """The recorded columns sampled at their intervals into a block of rows; `_emit` takes
+    the block when it is full or when `flush_interval` s of wall time have passed."""
+
+    def __init__(self, plan: Plan, execution: Execution, meta: dict):
+        self.plan = plan
         self.n_ticks, exp = plan.n_ticks, plan.spec.experiment
         self.start, self.h, self.flush_interval = exp.start, exp.step, exp.flush_interval
         self.store = execution.store
@@ -97,18 +117,17 @@ class CsvRecorder:
         self._patterns: dict[tuple, list[int]] = {}
         self.row_cols: list = [None] * BLOCK_ROWS
         self.last_flush = time.perf_counter()
-        self.file = open(self.path, "w", encoding="utf-8", newline="\n")
-        self.file.write(",".join(["time", *self.names]) + "\n")
-        self.file.flush()
         self.meta = dict(meta)
         self.meta["columns"] = {
             n: {"unit": (c.var.unit.name if c.var.unit else ""), "causality": c.var.causality,
                 "interval": c.decimation * self.h}
             for n, c in zip(self.names, cols)}
         self.meta["flush_interval_s"] = self.flush_interval
-        self._write_sidecar("running")
 
-    def on_tick(self, k: int) -> None:
+    def started(self) -> None:
+        self.step_complete(0)
+
+    def step_complete(self, k: int) -> None:
         if self.single:
             d = self.groups[0]
             if k % d and k != self.n_ticks:
@@ -162,27 +181,80 @@ class CsvRecorder:
 
     def flush(self) -> None:
         if self.rows:
-            lines = []
-            width = self.block.shape[1]
-            for r, cols in zip(self.block[:self.rows].tolist(), self.row_cols):
-                if self.single or len(cols) == width:
-                    lines.append(",".join(map(repr, r)))
-                else:
-                    cells = [""] * width
-                    for i in cols:
-                        cells[i] = repr(r[i])
-                    lines.append(",".join(cells))
-            self.file.write("\n".join(lines).replace("nan", "") + "\n")
-            self.file.flush()
+            self._emit(self.block[:self.rows], self.row_cols[:self.rows])
             self.rows = 0
         self.last_flush = time.perf_counter()
 
-    def close(self, status: str, **extra: object) -> None:
+    def _emit(self, rows: np.ndarray, row_cols: list) -> None:
+        raise NotImplementedError
+
+
+class CsvRecorder(_Sampler):
+    """The results CSV and its sidecar, streamed; the sidecar says how the run ended."""
+
+    def __init__(self, plan: Plan, execution: Execution, path: Path, meta: dict):
+        super().__init__(plan, execution, meta)
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.file = open(self.path, "w", encoding="utf-8", newline="\n")
+        self.file.write(",".join(["time", *self.names]) + "\n")
+        self.file.flush()
+        self._write_sidecar("running")
+
+    def _emit(self, rows: np.ndarray, row_cols: list) -> None:
+        lines = []
+        width = rows.shape[1]
+        for r, cols in zip(rows.tolist(), row_cols):
+            if self.single or len(cols) == width:
+                lines.append(",".join(map(repr, r)))
+            else:
+                cells = [""] * width
+                for i in cols:
+                    cells[i] = repr(r[i])
+                lines.append(",".join(cells))
+        self.file.write("\n".join(lines).replace("nan", "") + "\n")
+        self.file.flush()
+
+    def finished(self, status: str, **extra: object) -> None:
         self.flush()
         self.file.close()
         self.meta.update(extra)
         self._write_sidecar(status)
 
+    close = finished
+
     def _write_sidecar(self, status: str) -> None:
         meta = {"format": FORMAT, "status": status, **self.meta}
         _write_atomic(sidecar_path(self.path), yaml.safe_dump(meta, sort_keys=False))
+
+
+class MemoryRecorder(_Sampler):
+    """The same samples as `CsvRecorder` writes, kept in memory: `results()` after the run."""
+
+    def __init__(self, plan: Plan, execution: Execution, meta: dict):
+        super().__init__(plan, execution, meta)
+        self._blocks: list[np.ndarray] = []
+        self.status = "running"
+
+    def _emit(self, rows: np.ndarray, row_cols: list) -> None:
+        block = rows.copy()
+        width = block.shape[1]
+        if not self.single:  # the cells of groups not due at a row: not sampled
+            for i, cols in enumerate(row_cols):
+                if len(cols) != width:
+                    keep = block[i, cols]
+                    block[i, :] = np.nan
+                    block[i, cols] = keep
+        self._blocks.append(block)
+
+    def finished(self, status: str, **extra: object) -> None:
+        self.flush()
+        self.status = status
+        self.meta.update(extra)
+
+    def results(self) -> Results:
+        data = np.concatenate(self._blocks) if self._blocks else np.empty(
+            (0, len(self.names) + 1))
+        meta = {"format": FORMAT, "status": self.status, **self.meta}
+        return Results(data[:, 0].copy(), {n: data[:, i + 1].copy()
+                                           for i, n in enumerate(self.names)}, meta)

@@ -8,7 +8,6 @@ several components is an algebraic loop to iterate) and the recorded columns.
 
 from __future__ import annotations
 
-import dataclasses
 import fnmatch
 from dataclasses import dataclass, field
 
@@ -17,8 +16,9 @@ import numpy as np
 
 from cosim.errors import CheckError
 from cosim.fmi.description import FmuError, FmuInfo, Variable, load_fmu_info, resolve
-from cosim.spec.model import ComponentSpec, ConnectionSpec, SystemSpec
-from cosim.spec.units import UnitError, conversion, parse_unit
+from cosim.master.ports import check_value, lookup, view
+from cosim.spec.model import ConnectionSpec, SystemSpec
+from cosim.spec.units import UnitError, conversion
 
 _TICK_TOL = 1e-9
 
@@ -85,69 +85,6 @@ def component_seed(experiment_seed: int, name: str) -> int:
     return int(ss.generate_state(1)[0] & 0x7FFFFFFF)
 
 
-def _lookup(comp: ComponentSpec, info: FmuInfo, name: str, where: str, what: str,
-            problems: list[str], want: tuple[str, ...] = ("input", "output")
-            ) -> Variable | None:
-    var = info.variables.get(comp.fmu_name(name))
-    if var is None:
-        mapped = f" (mapped to {comp.fmu_name(name)!r})" if name in comp.variables else ""
-        problems.append(f"{where}: {what}: component {comp.name!r} ({info.path.name}) has no "
-                        f"variable {name!r}{mapped}{_candidates(comp, info, want)}")
-        return None
-    return view(comp, name, var, problems)
-
-
-def _candidates(comp: ComponentSpec, info: FmuInfo, causality: tuple[str, ...]) -> str:
-    """The FMU's variables of that causality no name of the spec maps to: what to map."""
-    taken = set(comp.variables.values())
-    free = [f"{v.name} [{v.unit.name if v.unit else v.type}]" for v in info.variables.values()
-            if v.causality in causality and v.name not in taken]
-    if not free:
-        return ""
-    return (f"; its unmatched {'/'.join(causality)}s: {', '.join(free)} (map one with "
-            f"components.{comp.name}.variables)")
-
-
-def view(comp: ComponentSpec, name: str, var: Variable, problems: list[str]) -> Variable:
-    """An FMU's variable as the spec sees it through `variables: {name: {unit, factor,
-    offset}}`: in the spec's unit, its number scaled (`Variable.scale`)."""
-    scale = comp.scales.get(name)
-    if scale is None:
-        return var
-    where = f"{comp.where}: components.{comp.name}.variables.{name}"
-    if var.type != "Real":
-        problems.append(f"{where}: {var.name} is {var.type}; only Real variables take a unit, "
-                        "factor or offset")
-        return var
-    factor = 1.0 if scale["factor"] is None else float(scale["factor"])
-    offset = float(scale["offset"])
-    unit = var.unit
-    if scale["unit"] is not None:
-        try:
-            unit = parse_unit(scale["unit"])
-        except UnitError as exc:
-            problems.append(f"{where}.unit: {exc}")
-            return var
-        if var.unit is not None and var.unit.compatible(unit):
-            g, o = conversion(var.unit, unit)
-            factor, offset = factor * g, factor * o + offset
-        elif scale["factor"] is None:
-            have = var.unit.name if var.unit is not None else "no unit"
-            problems.append(f"{where}: the FMU's {var.name} is in {have!r}, which does not "
-                            f"convert to {unit.name!r}: give `factor:` (the spec's value = "
-                            "factor * the FMU's number + offset)")
-            return var
-    return dataclasses.replace(var, unit=unit, unit_problem=None, scale=(factor, offset))
-
-
-def _check_value(comp: str, var: Variable, value: object, where: str, problems: list[str]):
-    ok = {"Real": (int, float), "Integer": (int,), "Boolean": (bool,), "String": (str,)}
-    if isinstance(value, bool) and var.type in ("Real", "Integer") or \
-            not isinstance(value, ok[var.type]):
-        problems.append(f"{where}: parameters.{var.name}: {value!r} is not a valid "
-                        f"{var.type} for {comp}.{var.name}")
-
-
 def build_plan(spec: SystemSpec) -> Plan:
     """Resolve FMUs, check everything, and plan the steps. Raises CheckError with all problems."""
     problems: list[str] = []
@@ -189,7 +126,7 @@ def build_plan(spec: SystemSpec) -> Plan:
                                 f"{', '.join(sorted(info.variables))})")
         for name, value in comp.parameters.items():
             where = comp.param_where.get(name, comp.where)
-            var = _lookup(comp, info, name, where, f"components.{comp.name}.parameters",
+            var = lookup(comp, info, name, where, f"components.{comp.name}.parameters",
                           problems, ("parameter",))
             if var is None:
                 continue
@@ -198,7 +135,7 @@ def build_plan(spec: SystemSpec) -> Plan:
                                 f"{var.causality} variables cannot be set (only parameters "
                                 "and input start values)")
                 continue
-            _check_value(comp.name, var, value, where, problems)
+            check_value(comp.name, var, value, where, problems)
             a, b = var.scale
             raw = value if (a, b) == (1.0, 0.0) or not isinstance(value, (int, float)) \
                 else (value - b) / a
@@ -241,7 +178,7 @@ def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> 
                 continue
             info = infos.get(cname)
             ends.append(None if info is None else
-                        _lookup(comp, info, vname, conn.where, f"connection {conn}", problems,
+                        lookup(comp, info, vname, conn.where, f"connection {conn}", problems,
                                 want))
         src, dst = ends
         if src is None or dst is None:

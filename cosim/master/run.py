@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from cosim import __version__
 from cosim.master.algorithm import LoopError, Master
 from cosim.master.execution import Execution, SimulationError
-from cosim.master.observer import CsvRecorder, check_output
+from cosim.master.observer import CsvRecorder, MemoryRecorder, Observer, check_output
 from cosim.master.plan import Plan, build_plan
-from cosim.spec.model import SystemSpec, load_spec
+from cosim.master.results import Results
+from cosim.spec.load import Overrides, load_spec
+from cosim.spec.model import SystemSpec
 
 
 @dataclass
@@ -25,7 +27,7 @@ class RunResult:
     loop_iterations: int
 
 
-def prepare(spec: SystemSpec | str | Path, *, overrides: list[str] | None = None,
+def prepare(spec: SystemSpec | str | Path, *, overrides: Overrides | None = None,
             stop_time: float | None = None, seed: int | None = None) -> Plan:
     """Load (if a path), apply command-line changes and check: the plan of a run."""
     if not isinstance(spec, SystemSpec):
@@ -42,16 +44,34 @@ def default_output(spec: SystemSpec) -> Path:
 
 
 def simulate(spec: SystemSpec | str | Path | Plan, out: str | Path | None = None, *,
-             overrides: list[str] | None = None, stop_time: float | None = None,
-             seed: int | None = None, progress: Callable[[float], None] | None = None
-             ) -> RunResult:
-    """Run a spec and stream its results to `out` (CSV plus a sidecar YAML)."""
+             overrides: Overrides | None = None, stop_time: float | None = None,
+             seed: int | None = None, progress: Callable[[float], None] | None = None,
+             observers: Sequence[Callable[[Plan, Execution], Observer]] = ()) -> RunResult:
+    """Run a spec and stream its results to `out` (CSV plus a sidecar YAML); `observers`
+    watch the run too (made with the plan and execution: `observe(plan, execution)`)."""
     plan = spec if isinstance(spec, Plan) else prepare(spec, overrides=overrides,
                                                        stop_time=stop_time, seed=seed)
     out = Path(out) if out is not None else default_output(plan.spec)
     check_output(out, plan.spec.file)
+    result = execute(plan, lambda ex: CsvRecorder(plan, ex, out, _meta(plan)), progress,
+                     observers)
+    return RunResult(out, out.with_suffix(".yaml"), plan, *result[1:])
+
+
+def simulate_in_memory(spec: SystemSpec | str | Path | Plan, *,
+                       overrides: Overrides | None = None, stop_time: float | None = None,
+                       seed: int | None = None) -> tuple[Results, Plan]:
+    """Run a spec and keep its results in memory (no file): what `read_results` of the
+    file `simulate` writes would give, bit for bit."""
+    plan = spec if isinstance(spec, Plan) else prepare(spec, overrides=overrides,
+                                                       stop_time=stop_time, seed=seed)
+    recorder, _, _, _ = execute(plan, lambda ex: MemoryRecorder(plan, ex, _meta(plan)))
+    return recorder.results(), plan
+
+
+def _meta(plan: Plan) -> dict:
     exp = plan.spec.experiment
-    meta = {
+    return {
         "package_version": __version__,
         "spec": str(plan.spec.file),
         "name": plan.spec.name,
@@ -63,27 +83,43 @@ def simulate(spec: SystemSpec | str | Path | Plan, out: str | Path | None = None
                  for c, i in plan.infos.items()},
         "spec_content": plan.spec.raw,
     }
+
+
+def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
+            progress: Callable[[float], None] | None = None,
+            observers: Sequence[Callable[[Plan, Execution], Observer]] = ()
+            ) -> tuple[Observer, float, float, int]:
+    """The plan's execution from initialisation to its stop, watched by the recorder and
+    the observers (each told `finished` however the run ends); the recorder, wall time,
+    start-up time and loop iterations."""
     t0 = time.perf_counter()
     with Execution(plan) as ex:
         master = Master(plan, ex)
-        recorder = None
+        watching: list[Observer] = []
         try:
             master.initialise()
             startup = time.perf_counter() - t0
-            recorder = CsvRecorder(plan, ex, out, meta)
-            recorder.on_tick(0)
-            master.run(recorder.on_tick, progress)
+            watching.append(recorder_for(ex))
+            watching.extend(make(plan, ex) for make in observers)
+            for o in watching:
+                o.started()
+            if len(watching) == 1:
+                tick = watching[0].step_complete
+            else:
+                def tick(k: int) -> None:
+                    for o in watching:
+                        o.step_complete(k)
+            master.run(tick, progress)
         except (SimulationError, LoopError) as exc:
-            if recorder is not None:
-                recorder.close("failed", error=str(exc),
-                               wall_time_s=time.perf_counter() - t0)
+            for o in watching:
+                o.finished("failed", error=str(exc), wall_time_s=time.perf_counter() - t0)
             raise
         except BaseException as exc:
-            if recorder is not None:
-                recorder.close("failed", error=f"{type(exc).__name__}: {exc}",
-                               wall_time_s=time.perf_counter() - t0)
+            for o in watching:
+                o.finished("failed", error=f"{type(exc).__name__}: {exc}",
+                           wall_time_s=time.perf_counter() - t0)
             raise
         wall = time.perf_counter() - t0
-        recorder.close("completed", wall_time_s=wall, loop_iterations=master.iterations)
-    return RunResult(out, recorder.path.with_suffix(".yaml"), plan, wall, startup,
-                     master.iterations)
+        for o in watching:
+            o.finished("completed", wall_time_s=wall, loop_iterations=master.iterations)
+    return watching[0], wall, startup, master.iterations

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.errors import UserError
 from cosim.rides.analysis import AXES, filtered
 from cosim.rides.recording import Ride
 from cosim.rides.signal import G_MG
@@ -24,7 +25,7 @@ def _plt():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise ValueError("figures need matplotlib: pip install 'elevator-cosim[figures]', or "
+        raise UserError("figures need matplotlib: pip install 'elevator-cosim[figures]', or "
                          "pass --no-figures") from None
     return plt
 

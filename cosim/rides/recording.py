@@ -268,15 +268,21 @@ def _phyphox_sidecar(header: list[str], side: dict, where: str, warnings: list[s
 def _read_ours(path: Path, side: dict) -> Ride:
     from cosim.master.results import read_results
 
-    res = read_results(path)
+    return ride_of(read_results(path), str(path))
+
+
+def ride_of(res, where: str = "the run") -> Ride:
+    """A simulated ride from its results (`cosim.master.results.Results`, read from a file
+    or kept in memory): the car's sensor and kinematics at the rows the sensor was sampled."""
+    side = res.meta
     if "car.acc_z" not in res.columns:
-        raise RecordingError(f"{path}: a results file without car.acc_z is not a ride")
+        raise RecordingError(f"{where}: a results file without car.acc_z is not a ride")
     rows = np.isfinite(res["car.acc_z"])
     data = {ours: res[c][rows] for c, ours in OUR_COLUMNS.items() if c in res.columns}
     warnings = []
     if side.get("status") != "completed":
-        warnings.append(f"{path}: the run's status is {side.get('status')!r}: a partial ride")
-    ride = _finish(res.time[rows], data, "none", False, "simulated", side, warnings, str(path))
+        warnings.append(f"{where}: the run's status is {side.get('status')!r}: a partial ride")
+    ride = _finish(res.time[rows], data, "none", False, "simulated", side, warnings, where)
     ride.direction = _direction_from_signal(ride)
     return ride
 

@@ -7,15 +7,8 @@ from pathlib import Path
 
 from cosim.rides.analysis import AXES, FILTERS, PHASES, analyze
 from cosim.rides.recording import read_ride
-from cosim.spec.model import load_spec
-
-
-def landings_of(spec) -> list[float] | None:
-    """The landing heights the spec's controller serves, or None."""
-    ctrl = spec.components.get("controller") if spec is not None else None
-    if ctrl is None or "landings" not in ctrl.parameters:
-        return None
-    return [float(x) for x in str(ctrl.parameters["landings"]).replace(",", " ").split()]
+from cosim.spec.load import load_spec
+from cosim.spec.rides import landings_of
 
 
 def table(label: str, m: dict) -> list[str]:

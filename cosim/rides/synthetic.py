@@ -16,8 +16,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from cosim.errors import UserError
 from cosim.master.results import Results, read_results
 from cosim.rides.recording import OUR_COLUMNS, G
+from cosim.spec.rides import landings_of
 
 # the recording's channels, from the same map the reader uses for our results files
 CHANNELS = {ours: col for col, ours in OUR_COLUMNS.items()
@@ -36,16 +38,16 @@ def write_recording(results_csv: Path | Results, out: Path, *, rate: float = 100
         res = read_results(results_csv)
         source = f"the run of {res.meta.get('spec')} ({Path(results_csv).name})"
     if clock_offset < 0:
-        raise ValueError(f"clock_offset {clock_offset:g} s: valid is >= 0 (a recording "
+        raise UserError(f"clock_offset {clock_offset:g} s: valid is >= 0 (a recording "
                          "starts at time 0 or later)")
     missing = [c for c in ("car.acc_x", "car.acc_y", "car.acc_z") if c not in res.columns]
     if missing:
-        raise ValueError(f"{source}: a recording needs {', '.join(missing)} recorded")
+        raise UserError(f"{source}: a recording needs {', '.join(missing)} recorded")
     rows = np.isfinite(res["car.acc_z"])
     t_src = res.time[rows]
     step = float(np.median(np.diff(t_src)))
     if rate <= 0 or rate > 1.0 / step * (1 + 1e-9):
-        raise ValueError(f"--rate {rate:g} Hz: valid is up to the recorded {1 / step:g} Hz")
+        raise UserError(f"--rate {rate:g} Hz: valid is up to the recorded {1 / step:g} Hz")
     t = np.arange(t_src[0], t_src[-1] + 1e-12, 1.0 / rate)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5E45]))
     sigma = math.sqrt(noise_psd * rate / 2.0) if noise_psd > 0 else 0.0
@@ -94,7 +96,7 @@ def _sidecar(res, out: Path, rate, gravity, noise_psd, quantum, seed, spec, sour
                   "notes": f"simulated at {rate:g} Hz from {source}"}
     if spec is not None and "controller" in spec.components:
         p = spec.components["controller"].parameters
-        floors = [float(x) for x in str(p.get("landings", "")).split()]
+        floors = landings_of(spec) or []
         side["run"]["from_floor"] = p.get("start_floor")
         side["run"]["to_floor"] = p.get("target_floor")
         side["profile"] = {k: p[k] for k in ("speed", "acceleration", "jerk") if k in p}

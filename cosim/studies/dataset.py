@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.errors import UserError
+
 FEATURE_PREFIXES = ("band_", "p2p_", "stat_")
 CONDITIONS = ("param constants.load", "param constants.speed")
 
@@ -60,7 +62,7 @@ def classify(out: Path, held_out_groups: tuple[int, ...] | None = None, seed: in
         from sklearn.ensemble import RandomForestClassifier
         from sklearn.metrics import confusion_matrix, recall_score
     except ImportError:
-        raise ValueError("the baseline classifier needs scikit-learn: pip install "
+        raise UserError("the baseline classifier needs scikit-learn: pip install "
                          "'elevator-cosim[studies]'") from None
     table = pd.read_parquet(out / "results.parquet")
     table = table[(table["status"] == "ok") & (table["label"] != "")]
@@ -72,7 +74,7 @@ def classify(out: Path, held_out_groups: tuple[int, ...] | None = None, seed: in
     for fold in folds:
         test = np.isin(groups, fold)
         if test.all() or not test.any():
-            raise ValueError(f"held-out seed groups {fold} leave no training or no test runs")
+            raise UserError(f"held-out seed groups {fold} leave no training or no test runs")
         x, names = features(table, (~test) & (y == "healthy"))
         clf = RandomForestClassifier(n_estimators=400, random_state=seed, n_jobs=1)
         clf.fit(x[~test], y[~test])

@@ -18,7 +18,6 @@ import hashlib
 import json
 import os
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import asdict
@@ -28,6 +27,7 @@ import numpy as np
 from scipy.signal import welch
 
 from cosim import __version__
+from cosim.errors import UserError
 from cosim.studies.spec import Study, Variant, load_study
 
 BANDS = ((0.5, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 10.0), (10.0, 20.0), (20.0, 40.0),
@@ -43,16 +43,14 @@ def _write_atomic(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def measures_of(csv: Path, wanted: list[str]) -> dict[str, float]:
+def measures_of(ride, wanted: list[str]) -> dict[str, float]:
     """The study's measures of one ride: p2p per axis and phase (thesis filters, mg), the
     kinematics, band RMS per axis at constant speed (mg), and statics: the lateral means at
     standstill before the ride (mg: a tilt) and the motor torque's mean and its spread at
     constant speed (N.m), where recorded."""
     from cosim.rides.analysis import AXES, kinematics, vibration
-    from cosim.rides.recording import read_ride
     from cosim.rides.signal import G_MG
 
-    ride = read_ride(csv)
     kin = kinematics(ride)
     out: dict[str, float] = {}
     if "kinematics" in wanted:
@@ -146,30 +144,29 @@ def _run_here(v: dict, base: str, out: str, measures: list[str], keep_series: bo
               worker: int, rss: float) -> str:
     """The variant itself; `worker` and `rss` are the worker's pid and memory (MiB) as the
     variant started."""
-    from cosim.master.results import read_results
-    from cosim.master.run import simulate
+    from cosim.master.run import simulate_in_memory
+    from cosim.rides.recording import ride_of
 
     out_dir = Path(out)
     record = _record_head(v, worker)
     t0 = time.perf_counter()
-    try:
-        with tempfile.TemporaryDirectory(prefix="cosim_variant_") as tmp:
-            csv = Path(tmp) / "run.csv"
-            run = simulate(_plan(base, v), csv)
-            t_sim = time.perf_counter() - t0
-            record["measures"] = measures_of(csv, measures)
-            if keep_series:
-                import pandas as pd
+    try:  # the run kept in memory: no results file to write and read back
+        plan = _plan(base, v)
+        t1 = time.perf_counter()
+        res, _ = simulate_in_memory(plan)
+        t_sim = time.perf_counter() - t0
+        record["measures"] = measures_of(ride_of(res, v["id"]), measures)
+        if keep_series:
+            import pandas as pd
 
-                res = read_results(csv)
-                frame = pd.DataFrame({"time": res.time, **{c: res[c] for c in KEPT
-                                                           if c in res.columns}})
-                dest = out_dir / "series" / f"{v['id']}.parquet"
-                tmp_pq = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
-                frame.to_parquet(tmp_pq, index=False)
-                os.replace(tmp_pq, dest)
-            record.update(status="ok", simulation_s=t_sim, sim_wall_s=run.wall_time,
-                          fmus={c: i.sha256 for c, i in run.plan.infos.items()})
+            frame = pd.DataFrame({"time": res.time, **{c: res[c] for c in KEPT
+                                                       if c in res.columns}})
+            dest = out_dir / "series" / f"{v['id']}.parquet"
+            tmp_pq = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
+            frame.to_parquet(tmp_pq, index=False)
+            os.replace(tmp_pq, dest)
+        record.update(status="ok", simulation_s=t_sim, sim_wall_s=time.perf_counter() - t1,
+                      fmus={c: i.sha256 for c, i in plan.infos.items()})
     except Exception as exc:  # the variant is recorded as failed; the study goes on
         record.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     record["variant_s"] = time.perf_counter() - t0
@@ -192,7 +189,8 @@ def _plan(base: str, v: dict):
     """The variant's plan, recording only what the measures and the series need (the
     spec's own record lists are for a person looking at one run)."""
     from cosim.master.run import prepare
-    from cosim.spec.model import RecordGroup, load_spec
+    from cosim.spec.load import load_spec
+    from cosim.spec.model import RecordGroup
 
     spec = load_spec(base, v["sets"])
     spec.experiment.record = [RecordGroup(names, interval) for names, interval in RECORD]
@@ -236,7 +234,7 @@ def _client(workers: int | None, scheduler: str | None):
     try:
         from distributed import Client, LocalCluster
     except ImportError:
-        raise ValueError("studies run on Dask: pip install 'elevator-cosim[studies]'") from None
+        raise UserError("studies run on Dask: pip install 'elevator-cosim[studies]'") from None
 
     if scheduler:
         return Client(scheduler), None
@@ -327,7 +325,8 @@ def collect(out: Path, variants: list[Variant]) -> list[dict]:
         row = {"id": v.id, "base": v.base, "case": v.case, "direction": v.direction,
                "seed": v.seed, "label": v.label, "status": rec.get("status"),
                "error": rec.get("error", ""),
-               "sets": " ".join(v.sets), **{f"param {k}": val for k, val in v.params.items()},
+               "sets": " ".join(f"{k}={val}" for k, val in v.sets.items()),
+               **{f"param {k}": val for k, val in v.params.items()},
                **rec.get("measures", {}), "variant_s": rec.get("variant_s", np.nan),
                "simulation_s": rec.get("simulation_s", np.nan),
                "worker_pid": rec.get("worker_pid", -1),

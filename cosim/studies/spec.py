@@ -34,9 +34,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.errors import StudyError
-from cosim.rides.report import landings_of
-from cosim.spec.model import load_spec
+from cosim.errors import SpecError, StudyError
+from cosim.spec.load import load_spec, parse_sets
+from cosim.spec.rides import PROFILE, landings_of, ride_overrides, ride_time
 from cosim.spec.yamlsrc import YamlError, load_yaml, plain
 
 KINDS = ("one_at_a_time", "factorial", "samples", "dataset")
@@ -52,7 +52,7 @@ class Variant:
     case: str
     direction: str
     seed: int
-    sets: list[str]
+    sets: dict[str, object]  # the overrides, as values
     stop: float
     params: dict = field(default_factory=dict)
     label: str = ""
@@ -63,7 +63,7 @@ class Study:
     name: str
     file: Path
     bases: dict[str, Path]
-    cases: dict[str, list[str]]
+    cases: dict[str, dict[str, object]]
     directions: list[str]
     policy: str
     seed: int
@@ -96,37 +96,25 @@ class Study:
                                          .generate_state(1)[0] % 2**31))
                         vid = f"{base}__{case}__{direction}__s{seed}"
                         out.append(Variant(vid, base, case, direction, seed,
-                                           list(sets) + ride, self.stop_time or stop,
-                                           _params(sets), self.labels.get(case, "")))
+                                           {**sets, **ride}, self.stop_time or stop,
+                                           dict(sets), self.labels.get(case, "")))
                     index += 1
         return out
 
 
-def _params(sets: list[str]) -> dict:
-    out = {}
-    for s in sets:
-        key, _, value = s.partition("=")
-        try:
-            out[key.strip()] = float(value)
-        except ValueError:
-            out[key.strip()] = value.strip()
-    return out
-
-
-def ride_sets(spec, direction: str, sets: list[str]) -> tuple[list[str], float]:
-    """Overrides for a ride between the lowest and the top landing, and its stop time."""
+def ride_sets(spec, direction: str, sets: dict[str, object]
+              ) -> tuple[dict[str, object], float]:
+    """Overrides for a ride between the lowest and the top landing (those `sets` does not
+    give), and its stop time in whole seconds."""
     floors = landings_of(spec) or [0.0, float(spec.constants.get("travel", 18.0))]
     start, target = (len(floors), 1) if direction == "down" else (1, len(floors))
-    x0 = floors[start - 1]
-    c = spec.constants
-    v, a, j = (float(c.get(k, d)) for k, d in (("speed", 1.0), ("acceleration", 0.5),
-                                              ("jerk", 0.64)))
-    distance = abs(floors[-1] - floors[0])
-    stop = float(math.ceil(distance / v + v / a + a / j + 6.0))  # whole seconds
-    given = {s.split("=", 1)[0] for s in sets}
-    ride = [f"controller.start_floor={start}", f"controller.target_floor={target}",
-            f"car.initial_position={x0!r}", f"hoisting.initial_position={x0!r}"]
-    return [r for r in ride if r.split("=", 1)[0] not in given], stop
+    stop = float(math.ceil(ride_time(spec, abs(floors[-1] - floors[0]), {
+        k: spec.constants[k] for k in PROFILE if k in spec.constants})))
+    ride = ride_overrides(spec, start, target) if landings_of(spec) else {
+        "controller.start_floor": start, "controller.target_floor": target,
+        "car.initial_position": floors[start - 1],
+        "hoisting.initial_position": floors[start - 1]}
+    return {k: v for k, v in ride.items() if k not in sets}, stop
 
 
 def _draw(rng, dist: dict, where: str):
@@ -150,8 +138,8 @@ def _dataset(body, where: str) -> tuple[dict, dict, dict]:
     for label, params in classes.items():
         for i in range(n):
             case = f"{label}__{i:04d}"
-            sets = [f"{k}={_draw(rng, d, f'{where}: dataset.classes.{label}.{k}')}"
-                    for k, d in (params or {}).items()]
+            sets = {k: _draw(rng, d, f"{where}: dataset.classes.{label}.{k}")
+                    for k, d in (params or {}).items()}
             for k, d in (body.get("nuisance") or {}).items():
                 value = _draw(rng, d, f"{where}: dataset.nuisance.{k}")
                 if k == "direction":
@@ -159,23 +147,34 @@ def _dataset(body, where: str) -> tuple[dict, dict, dict]:
                         raise StudyError(f"{where}: dataset.nuisance.direction: {value!r}")
                     directions[case] = value
                 else:
-                    sets.append(f"{k}={value}")
-            cases[case], labels[case] = sets + list(body.get("fixed") or []), str(label)
+                    sets[k] = value
+            fixed = _parsed(list(body.get("fixed") or []), f"{where}: dataset.fixed")
+            cases[case], labels[case] = {**sets, **fixed}, str(label)
     return cases, labels, directions
 
 
-def _cases(kind: str, body, where: str) -> dict[str, list[str]]:
+def _parsed(texts: list, where: str) -> dict[str, object]:
+    """A study file's `--set` strings as overrides (a bad one named with its place)."""
+    try:
+        return parse_sets([str(s) for s in texts])
+    except SpecError as exc:
+        raise StudyError(f"{where}: " + "; ".join(exc.problems)) from None
+
+
+def _cases(kind: str, body, where: str) -> dict[str, dict[str, object]]:
     if kind == "one_at_a_time":
         if not isinstance(body, dict) or not body:
-            raise StudyError(f"{where}: one_at_a_time: a mapping case -> [--set ...]")
-        return {str(k): [str(s) for s in (v or [])] for k, v in body.items()}
+            raise StudyError(f"{where}: one_at_a_time: a mapping case -> [--set ...] or "
+                             "{parameter: value}")
+        return {str(k): dict(v) if isinstance(v, dict) else
+                _parsed(v or [], f"{where}: one_at_a_time.{k}") for k, v in body.items()}
     if kind == "factorial":
         if not isinstance(body, dict) or not body:
             raise StudyError(f"{where}: factorial: a mapping parameter -> [values]")
         keys = list(body)
         cases = {}
         for combo in itertools.product(*(body[k] for k in keys)):
-            sets = [f"{k}={v}" for k, v in zip(keys, combo)]
+            sets = dict(zip(keys, combo))
             cases["__".join(f"{k.split('.')[-1]}_{v}" for k, v in zip(keys, combo))] = sets
         return cases
     n, seed, params = body.get("n"), body.get("seed", 0), body.get("parameters") or {}
@@ -184,9 +183,8 @@ def _cases(kind: str, body, where: str) -> dict[str, list[str]]:
     rng = np.random.default_rng(seed)
     cases = {}
     for i in range(n):
-        sets = []
-        for key, dist in params.items():
-            sets.append(f"{key}={_draw(rng, dist, f'{where}: samples.parameters.{key}')}")
+        sets = {key: _draw(rng, dist, f"{where}: samples.parameters.{key}")
+                for key, dist in params.items()}
         cases[f"sample_{i:04d}"] = sets
     return cases
 

@@ -1,0 +1,184 @@
+"""The gap benchmark's scores: a diagnosis against its case's truth, and the summary over
+cases (top-1, held-out shrink, truth within 2 sd, false attributions, localisation)."""
+
+from __future__ import annotations
+
+import math
+import statistics
+
+from cosim.benchmark.cases import Case
+from cosim.diagnosis.catalogue import confusable_classes
+from cosim.diagnosis.result import DiagnosisResult
+
+KINDS = ("effect", "pair", "null", "outside", "leave_one_out")
+
+
+OBSERVABLE = 3.0  # a case's J before the fit, in units of its floor, to count as observable
+
+
+TARGETS = {"top1": 0.9, "median_held_shrink": 0.7, "within_2sd": 0.8}
+
+
+def score(case: Case, r: DiagnosisResult, catalogue: dict) -> dict:
+    """The diagnosis' result against the truth of the case."""
+    classes = confusable_classes(catalogue)
+
+    def cls(names):
+        return {classes.get(n, frozenset([n])) for n in names}
+
+    named = list(r.causes)
+    chosen = r.chosen or {}
+    row = {"case": case.id, "kind": case.kind, "elevator": case.elevator,
+           "truth": case.effects, "verdict": r.verdict, "named": named,
+           "J_ratio": r.j_before / max(r.j_floor, 1e-12),
+           "simulations": r.simulations}
+    if case.kind in ("effect", "pair"):
+        row["top1"] = _same(named, case.effects, classes)
+        order = named + [n for c in r.candidates for n in c["effects"]] + \
+            [s["effect"] for s in r.ranking]
+        top3 = list(dict.fromkeys(order))[:3]
+        row["top3"] = all(cls([e]) & cls(top3) for e in case.effects)
+        row["held_shrink"] = chosen.get("held_shrink") if row["top1"] else None
+        sig = chosen.get("sigma") or {}
+        pars = chosen.get("parameters") or {}
+        inside = [abs(pars[p] - v) <= 2 * sig[p] for p, v in case.equivalent.items()
+                  if p in sig] if row["top1"] else []
+        row["within_2sd"] = all(inside) if inside else None
+        row["fitted"] = {p: [pars.get(p), sig.get(p), v] for p, v in case.equivalent.items()}
+    else:
+        want = "no significant gap" if case.kind == "null" else "unexplained"
+        row["top1"] = r.verdict == want
+        row["false_attribution"] = bool(named)
+    if case.where:
+        row["localised"] = _localised(r.where, case.where)
+    return row
+
+
+def _same(named: list[str], truth: list[str], classes: dict[str, frozenset]) -> bool:
+    """The named causes are the truth's: each truth effect named (or one confusable with
+    it), and nothing named that is not a truth effect or confusable with one."""
+    def near(n, t):
+        return n in classes.get(t, frozenset([t]))
+    return bool(named) and all(any(near(n, t) for n in named) for t in truth) and \
+        all(any(near(n, t) for t in truth) for n in named)
+
+
+def _localised(where: list[dict], truth: dict) -> bool:
+    """One of the top three places of the gap in a right channel (and, for a band, within a
+    factor 1.5 of the right frequency)."""
+    for w in where[:3]:
+        channel, measure = w["where"][1], w["where"][3]
+        if channel not in truth["channels"]:
+            continue
+        if measure.startswith("band_") and truth.get("frequency"):
+            f = float(measure[5:].rstrip("Hz"))
+            if not 1 / 1.5 <= f / truth["frequency"] <= 1.5:
+                continue
+        return True
+    return False
+
+
+def summarise(rows: list[dict]) -> dict:
+    failed = [r["case"] for r in rows if "failed" in r]
+    rows = [r for r in rows if "failed" not in r]
+
+    def share(xs):
+        xs = [bool(x) for x in xs if x is not None]
+        return sum(xs) / len(xs) if xs else math.nan
+
+    # the issue's cases: an effect at a severity whose gap is 3 x the floor or more (below
+    # it, a case is reported, not scored); null, outside, leave-one-out cases all count
+    scored = [r for r in rows if _scored(r)]
+    eff = [r for r in rows if _effect(r)]
+    eff_scored = [r for r in eff if _scored(r)]
+
+    def held(rs):
+        xs = [r["held_shrink"] for r in rs if r.get("held_shrink") is not None]
+        return statistics.median(xs) if xs else math.nan
+    return {
+        "n": len(rows), "kinds": {k: sum(r["kind"] == k for r in rows) for k in KINDS},
+        "n_scored": len(scored),
+        "top1": share(r["top1"] for r in scored),
+        "top1_all": share(r["top1"] for r in rows),
+        "top1_effects": share(r["top1"] for r in eff_scored),
+        "top1_effects_all": share(r["top1"] for r in eff),
+        "top3_effects": share(r.get("top3") for r in eff_scored),
+        "median_held_shrink": held(eff_scored), "median_held_shrink_all": held(eff),
+        "within_2sd": share(r.get("within_2sd") for r in eff_scored),
+        "within_2sd_all": share(r.get("within_2sd") for r in eff),
+        "effects_covered": _covered(scored),
+        "localised": share(r.get("localised") for r in rows if "localised" in r),
+        "false_attributions": {k: sum(bool(r.get("false_attribution")) for r in rows
+                                      if r["kind"] == k) for k in ("null", "outside",
+                                                                   "leave_one_out")},
+        "observable": share(r["J_ratio"] >= OBSERVABLE for r in rows if r["kind"] != "null"),
+        "median_simulations": statistics.median(r["simulations"] for r in rows) if rows
+        else math.nan,
+        "max_simulations": max((r["simulations"] for r in rows), default=0),
+        "median_seconds": statistics.median(r["seconds"] for r in rows) if rows else math.nan,
+        "max_seconds": max((r["seconds"] for r in rows), default=0.0), "failed": failed}
+
+
+def _effect(r: dict) -> bool:
+    return r["kind"] in ("effect", "pair")
+
+
+def _scored(r: dict) -> bool:
+    """A case the targets count: every null, outside, leave-one-out case; an effect case
+    whose gap before the fit is OBSERVABLE x its floor or more."""
+    return not _effect(r) or r["J_ratio"] >= OBSERVABLE
+
+
+def _covered(scored: list[dict]) -> dict[str, int]:
+    """How many scored (observable) cases each effect has."""
+    out: dict[str, int] = {}
+    for r in scored:
+        for e in r["truth"] if _effect(r) else ():
+            out[e] = out.get(e, 0) + 1
+    return dict(sorted(out.items()))
+
+
+def line(r: dict) -> str:
+    shrink = "" if r.get("held_shrink") is None else f", held-out shrink {r['held_shrink']:.2f}"
+    return (f"{r['case']:48} {'right' if r['top1'] else 'WRONG'}: {r['verdict']!r} "
+            f"(J {r['J_ratio']:.1f}x floor{shrink}), {r['simulations']} sims, "
+            f"{r['seconds']:.0f} s")
+
+
+def headline(s: dict) -> str:
+    def pct(x):
+        return "-" if x != x else f"{100 * x:.0f} %"
+    return (f"{s['n']} cases, {s['n_scored']} scored (the effect cases whose gap is "
+            f"{OBSERVABLE:g} x the floor or more, and every null, outside and leave-one-out "
+            f"case): top-1 {pct(s['top1'])} (effects {pct(s['top1_effects'])}, top-3 "
+            f"{pct(s['top3_effects'])}; all {s['n']} cases {pct(s['top1_all'])}, their effects "
+            f"{pct(s['top1_effects_all'])}), median held-out shrink "
+            f"{pct(s['median_held_shrink'])} (all {pct(s['median_held_shrink_all'])}), truth "
+            f"within 2 sd {pct(s['within_2sd'])} (all {pct(s['within_2sd_all'])}), "
+            f"localised {pct(s['localised'])}, false attributions {s['false_attributions']}, "
+            f"median {s['median_simulations']} simulations and {s['median_seconds']:.0f} s a "
+            f"case (at most {s['max_simulations']} and {s['max_seconds']:.0f} s)"
+            + (f"; {len(s['failed'])} failed: {', '.join(s['failed'])}" if s["failed"] else ""))
+
+
+def markdown(s: dict) -> str:
+    lines = ["# Gap benchmark", "", f"seed {s['seed']}; {headline(s)}", "",
+             "| target | met |", "|---|---|"]
+    for k, v in TARGETS.items():
+        lines.append(f"| {k} >= {v} | {s[k]:.2f}: {'yes' if s[k] >= v else 'no'} |")
+    lines += ["", "Scored cases per effect: " + (", ".join(
+        f"{k} {v}" for k, v in s["effects_covered"].items()) or "none"), ""]
+    lines += ["| case | truth | verdict | right | J / floor | held-out shrink | 2 sd | "
+              "sims | s |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in s["cases"]:
+        if "failed" in r:
+            lines.append(f"| {r['case']} | - | failed: {r['failed'][:80]} | - | - | - | - | - "
+                         "| - |")
+            continue
+        hs = "-" if r.get("held_shrink") is None else f"{r['held_shrink']:.2f}"
+        weak = not _scored(r)
+        lines.append(f"| {r['case']} | {' + '.join(r['truth']) or '-'} | {r['verdict']} | "
+                     f"{'yes' if r['top1'] else 'no'} | {r['J_ratio']:.1f}"
+                     f"{' (not scored)' if weak else ''} | {hs} | "
+                     f"{r.get('within_2sd', '-')} | {r['simulations']} | {r['seconds']:.0f} |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,66 @@
+"""Screening: each effect of the catalogue simulated once at a probe severity, with the
+nominal run's noise (common random numbers); its change of the features is a finite-
+difference sensitivity, and the best scaling of it against the nominal residual predicts
+how far the effect would close the gap.
+
+Preconditions: a `Stage` of the diagnosis (the baseline made); `effects` from
+`catalogue.effects_from`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosim.diagnosis.catalogue import Effect
+from cosim.diagnosis.linear import bounded_fit, jacobian
+from cosim.diagnosis.nominal import Stage
+from cosim.diagnosis.residual import Residual, best_scale
+
+
+class Screening(Stage):
+    def screen(self, effects: list[Effect], r0: Residual, seed: int) -> list:
+        """Each effect's probe and the shrink its best multiple predicts (linear). An effect
+        with two or more parameters that go either way from neutral (a tilt in x and y) is
+        probed a second time with every other one's sign flipped where that could gain
+        (the first probe's prediction with every feature's sign free beats it by flip_gain),
+        so opposite signs are within reach: both probes give the Jacobian, the prediction a
+        bounded fit of it."""
+        firsts = self.runs.gaps(self.runs.fits, [e.sets(1.0) for e in effects], seed)
+        w, j0, rows = self.base.white, r0.chi(self.base.white), []
+        for e, g in zip(effects, firsts):
+            if g is None:
+                self.runs.log.append(f"{e.name}: the probe did not run; left out")
+                continue
+            r1 = self.runs.on(self.runs.fits, g, r0)
+            d = r1.values - r0.values
+            a = best_scale(r0.values, d, w, e.lo, e.hi)
+            pred = Residual(r0.keys, r0.values + a * d, r0.weights).chi(w)
+            rows.append({"effect": e, "name": e.name, "probe": e.sets(1.0), "d": d,
+                         "probe_J": r1.chi(w), "a_linear": a,
+                         "predicted_shrink": self.base.shrink_j(j0, pred)})
+        flips = {}
+        for row in rows:
+            e, d = row["effect"], row["d"]
+            signed = [p for p in e.params if e.bounds[p][0] < 0]
+            if len(signed) < 2:
+                continue
+            # with every feature's sign free, the probe's best: what a flip could reach
+            free = j0 - float(np.sum(w * np.abs(r0.values * d))) ** 2 / max(
+                float(np.sum(w * d * d)), 1e-300) / len(d)
+            if self.base.shrink_j(j0, free) >= row["predicted_shrink"] + self.t.flip_gain:
+                flips[e.name] = {p: (-1.0 if p in signed[1::2] else 1.0) for p in e.params}
+        flipped = [row for row in rows if row["name"] in flips]
+        seconds = self.runs.gaps(self.runs.fits, [r["effect"].sets_each(flips[r["name"]])
+                                         for r in flipped], seed)
+        for row, g in zip(flipped, seconds):
+            if g is None:
+                continue
+            e = row["effect"]
+            d2 = self.runs.on(self.runs.fits, g, r0).values - r0.values
+            jac = jacobian([np.ones(len(e.params)), list(flips[e.name].values())],
+                            [row["d"], d2], len(e.params))
+            ab = bounded_fit(jac, r0.values, w, e, list(e.params))
+            pred2 = Residual(r0.keys, r0.values + jac @ ab, r0.weights).chi(w)
+            row["jac"] = jac if len(e.params) == 2 else None  # all of it: for the fit
+            row["predicted_shrink"] = max(row["predicted_shrink"], self.base.shrink_j(j0, pred2))
+        return rows

@@ -16,8 +16,7 @@ from cosim.rides.recording import Ride, read_ride
 from cosim.rides.signal import peak_to_peak
 from cosim.rides.weighting import analog_response, sos
 
-REAL = Path(__file__).resolve().parents[2] / "shared" / "real-rides"  # shared/ beside the clone
-assert REAL.is_dir(), f"the real recordings are expected in {REAL}"
+REAL = Path(__file__).resolve().parent / "fixtures" / "real-rides"  # with their licences
 
 
 def test_sine_gives_twice_its_amplitude():

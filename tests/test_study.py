@@ -40,7 +40,8 @@ def test_local_cluster_resume_and_a_failing_variant(tmp_path):
     m = run_study(path, out, workers=2, progress=False, log=lambda _: None)
     assert m["variants"] == 3 and m["ok"] == 2 and m["failed"] == ["E1__bad__down__s1"]
     bad = json.loads((out / "variants" / "E1__bad__down__s1.json").read_text())
-    assert "no_such_parameter" in bad["error"] and SHORT in bad["sets"]
+    assert "no_such_parameter" in bad["error"] and \
+        bad["sets"]["controller.landings"] == SHORT.split("=", 1)[1]
     table = pd.read_parquet(out / "results.parquet")
     assert list(table["status"]) == ["ok", "ok", "failed"]
     assert (pd.read_csv(out / "results.csv")["id"] == table["id"]).all()

@@ -14,13 +14,13 @@ import yaml
 from cosim.diagnosis.catalogue import confusable_classes, load_catalogue
 from cosim.diagnosis.runs import plain_value
 from cosim.errors import BenchmarkError
-from cosim.fmi.build import PROJECT_ROOT
+from cosim.resources import TRUTH
 from cosim.spec.expr import evaluate
 from cosim.spec.load import load_spec
 from cosim.spec.rides import ride_overrides
 from cosim.spec.yamlsrc import load_yaml, plain
 
-TRUTH_DIR = PROJECT_ROOT / "benchmarks" / "truth"
+TRUTH_DIR = TRUTH
 
 
 @dataclass

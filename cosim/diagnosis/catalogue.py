@@ -9,10 +9,10 @@ import numpy as np
 
 from cosim.diagnosis.thresholds import THRESHOLDS
 from cosim.errors import UserError
+from cosim.resources import CATALOGUE
 from cosim.spec.expr import evaluate
 from cosim.spec.yamlsrc import YamlError, load_yaml, plain
 
-CATALOGUE = Path(__file__).resolve().parents[2] / "system_specs" / "effects.yaml"
 _KEYS = {"what", "status", "parameters", "signature", "observability", "confusable"}
 STATUS = ("in the FMUs", "to build")
 RIDES = ("normal ride", "buffer run", "emergency stop", "brake test")  # `rides:`, optional

@@ -6,7 +6,6 @@ from __future__ import annotations
 import html
 import json
 import math
-import os
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -17,8 +16,10 @@ from cosim.diagnosis.engine import Diagnosis
 from cosim.diagnosis.result import DiagnosisResult, plain
 from cosim.diagnosis.runs import load_recordings
 from cosim.diagnosis.thresholds import THRESHOLDS
+from cosim.files import write_atomic
 from cosim.gap.metric import gap
 from cosim.rides.analysis import AXES, filtered, kinematics
+from cosim.rides.figures import png_base64
 
 
 def run_diagnose(spec: Path, measured: list[Path], holdout: list[Path], out: Path,
@@ -35,16 +36,9 @@ def run_diagnose(spec: Path, measured: list[Path], holdout: list[Path], out: Pat
                   keep_runs=keep_runs)
     result = d.run()
     result.summary = summary(result)
-    _write(out / "diagnosis.json", json.dumps(result.to_json(), indent=1, default=plain))
-    _write(out / "report.html", _html(d, result, figures))
+    write_atomic(out / "diagnosis.json", json.dumps(result.to_json(), indent=1, default=plain))
+    write_atomic(out / "report.html", _html(d, result, figures))
     return result
-
-
-def _write(path: Path, text: str) -> None:
-    """Whole or not at all: a file a reader finds is complete."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def summary(result: DiagnosisResult) -> str:
@@ -75,16 +69,8 @@ def summary(result: DiagnosisResult) -> str:
             f"{result.simulations} simulations")
 
 
-def _figure(fig) -> str:
-    import base64
-    import io
-
-    import matplotlib.pyplot as plt
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode()
+def _png(fig) -> str:
+    return png_base64(fig, dpi=90, bbox_inches="tight")
 
 
 def _figures(d: Diagnosis, result: DiagnosisResult) -> list[tuple[str, str]]:
@@ -108,7 +94,7 @@ def _figures(d: Diagnosis, result: DiagnosisResult) -> list[tuple[str, str]]:
         ax.set_ylabel(f"{axis} [m/s²]")
     axes[0].legend(loc="upper right")
     axes[-1].set_xlabel("time [s]")
-    imgs.append((f"Accelerations of {rec.label}", _figure(fig)))
+    imgs.append((f"Accelerations of {rec.label}", _png(fig)))
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.5))
     for ax, axis in zip(axes, AXES):
         for label, ride in rides:
@@ -121,7 +107,7 @@ def _figures(d: Diagnosis, result: DiagnosisResult) -> list[tuple[str, str]]:
         ax.set_title(f"{axis} at constant speed")
         ax.set_xlabel("Hz")
     axes[0].legend()
-    imgs.append(("Spectra (amplitude spectral density)", _figure(fig)))
+    imgs.append(("Spectra (amplitude spectral density)", _png(fig)))
     g0 = gap(rec.ride, before, rec.part)
     keys = [k for k, _, _ in g0.top(12)]
     fig, ax = plt.subplots(figsize=(10, 3.8))
@@ -133,7 +119,7 @@ def _figures(d: Diagnosis, result: DiagnosisResult) -> list[tuple[str, str]]:
     ax.set_xticks(x, ["/".join(k) for k in keys], rotation=60, ha="right", fontsize=7)
     ax.set_ylabel("ln(measured / model)")
     ax.legend()
-    imgs.append(("The gap map: its largest features, before and after", _figure(fig)))
+    imgs.append(("The gap map: its largest features, before and after", _png(fig)))
     return imgs
 
 

@@ -109,6 +109,8 @@ class Thresholds:
     of a standstill mean (in its 10 mg units), 1 % of a band RMS or p2p (`default_scatter`):
     two replicas may agree by chance on one feature."""
     default_scatter: float = 0.01
+    """The least scatter of a feature kind `min_scatter` does not name (a band RMS, a p2p:
+    logs of levels, so 1 %)."""
 
     # -- failures -------------------------------------------------------------------------
     max_failed: float = 0.25

@@ -18,7 +18,6 @@ from pathlib import Path
 import numpy as np
 from scipy.signal import welch
 
-from cosim.diagnosis.catalogue import CATALOGUE
 from cosim.elevator.loadcases import (
     buffer_run,
     energy_balance,
@@ -28,27 +27,27 @@ from cosim.elevator.loadcases import (
 )
 from cosim.master.results import Results, read_results
 from cosim.master.run import simulate
+from cosim.resources import SPECS
 from cosim.spec.load import load_spec
 
-SPECS = CATALOGUE.parent
 # the effects behind the thesis' lines, at plausible sizes (ripple 3-5 % of the ~300 N.m
 # nominal torque, 0.3 mm run-out, a 0.2 mm flat), with the white noise off so that the lines
 # are measured and not the noise
-LINES = ["drive.ripple_supply=15", "drive.ripple_supply2=8", "drive.ripple_slot=10",
-         "hoisting.sheave_eccentricity=3e-4", "car.flat_roller_depth=2e-4",
-         "car.noise_psd=0", "car.noise_psd_x=0", "car.noise_psd_y=0", "hoisting.noise_psd=0"]
-RUNS = {  # name: (spec, --set overrides, stop time or None)
-    "sag_bounce": ("loadcases/sag_bounce.yaml", [], None),
-    "car_buffer_2pads_0kg": ("loadcases/car_buffer.yaml", [], None),
-    "car_buffer_1pad_0kg": ("loadcases/car_buffer.yaml", ["safety.brake2_torque=0"], None),
-    "car_buffer_2pads_630kg": ("loadcases/car_buffer.yaml", ["constants.load=630"], None),
-    "car_buffer_1pad_630kg": ("loadcases/car_buffer.yaml", ["constants.load=630",
-                                                            "safety.brake2_torque=0"], None),
-    "cwt_buffer_0kg": ("loadcases/cwt_buffer.yaml", [], None),
-    "cwt_buffer_630kg": ("loadcases/cwt_buffer.yaml", ["constants.load=630"], None),
-    "nominal": ("elevator1.yaml", [], 17.5),
+LINES = {"drive.ripple_supply": 15, "drive.ripple_supply2": 8, "drive.ripple_slot": 10,
+         "hoisting.sheave_eccentricity": 3e-4, "car.flat_roller_depth": 2e-4,
+         "car.noise_psd": 0, "car.noise_psd_x": 0, "car.noise_psd_y": 0, "hoisting.noise_psd": 0}
+ONE_PAD, FULL = {"safety.brake2_torque": 0}, {"constants.load": 630}
+RUNS = {  # name: (spec, overrides, stop time or None)
+    "sag_bounce": ("loadcases/sag_bounce.yaml", {}, None),
+    "car_buffer_2pads_0kg": ("loadcases/car_buffer.yaml", {}, None),
+    "car_buffer_1pad_0kg": ("loadcases/car_buffer.yaml", ONE_PAD, None),
+    "car_buffer_2pads_630kg": ("loadcases/car_buffer.yaml", FULL, None),
+    "car_buffer_1pad_630kg": ("loadcases/car_buffer.yaml", {**FULL, **ONE_PAD}, None),
+    "cwt_buffer_0kg": ("loadcases/cwt_buffer.yaml", {}, None),
+    "cwt_buffer_630kg": ("loadcases/cwt_buffer.yaml", FULL, None),
+    "nominal": ("elevator1.yaml", {}, 17.5),
     "lines_1.0": ("elevator1.yaml", LINES, 17.5),
-    "lines_0.63": ("elevator1.yaml", LINES + ["constants.speed=0.63"], 17.5),
+    "lines_0.63": ("elevator1.yaml", {**LINES, "constants.speed": 0.63}, 17.5),
 }
 WINDOW = (5.0, 17.0)  # constant speed of the 18 m ride at 1 and at 0.63 m/s
 
@@ -77,7 +76,7 @@ def run_all(out: Path, progress: Callable[[str], None] = print) -> dict[str, Res
         side = csv.with_suffix(".yaml")
         done = side.is_file() and "status: completed" in side.read_text(encoding="utf-8")
         if not done:
-            progress(f"running {name} ({spec} {' '.join(sets)})")
+            progress(f"running {name} ({spec} {' '.join(f'{k}={v}' for k, v in sets.items())})")
             simulate(SPECS / spec, csv, overrides=sets, stop_time=stop)
         results[name] = read_results(csv)
     return results

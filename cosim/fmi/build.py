@@ -28,10 +28,9 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from cosim.errors import BuildError
+from cosim.resources import FMUS_SRC, build_dir
 from cosim.spec.units import UnitError, base_unit_attributes
 
-PROJECT_ROOT = Path(__file__).resolve().parents[2]
-FMUS_SRC = PROJECT_ROOT / "fmus_src"
 KIT = FMUS_SRC / "elevator_fmu_kit"
 BUILD_FORMAT = "2"
 SHIM = Path(__file__).resolve().parent / "c" / "fmi2_python_shim.c"
@@ -45,7 +44,7 @@ class BuildResult:
 
 
 def default_build_dir() -> Path:
-    return Path(os.environ.get("COSIM_BUILD_DIR", PROJECT_ROOT / "build"))
+    return build_dir()
 
 
 def helpers_of(source: Path) -> list[Path]:

@@ -8,7 +8,6 @@ are aligned in time. Outputs: DIR/gap.json, a self-contained DIR/report.html, a 
 
 from __future__ import annotations
 
-import base64
 import html
 import json
 import math
@@ -27,17 +26,9 @@ from cosim.rides.recording import Ride, read_ride
 from cosim.spec.load import load_spec
 
 
-def _figure(fig) -> str:
-    import io
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80)
-    return base64.b64encode(buf.getvalue()).decode()
-
-
 def _report_html(out: Path, result: dict, measured: Ride, simulated: Ride, g: Gap,
                  kins: tuple[dict, dict]) -> None:
-    from cosim.rides.figures import _plt
+    from cosim.rides.figures import _plt, png_base64
 
     plt = _plt()
     imgs = []
@@ -49,7 +40,7 @@ def _report_html(out: Path, result: dict, measured: Ride, simulated: Ride, g: Ga
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time [s] (aligned)")
-    imgs.append(("Measured and simulated accelerations", _figure(fig)))
+    imgs.append(("Measured and simulated accelerations", png_base64(fig, dpi=80)))
     plt.close(fig)
     fig, axes = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
     for ride, label, kin in ((measured, "measured", kins[0]), (simulated, "simulated",
@@ -74,7 +65,7 @@ def _report_html(out: Path, result: dict, measured: Ride, simulated: Ride, g: Ga
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
     axes[-1].set_xlabel("frequency [Hz], constant speed")
-    imgs.append(("Spectra, with the lines found in one ride only", _figure(fig)))
+    imgs.append(("Spectra, with the lines found in one ride only", png_base64(fig, dpi=80)))
     plt.close(fig)
     bands = sorted({k[2] for k in g.features if k[2].startswith("band_")},
                    key=lambda s: float(s[5:-2]))
@@ -90,7 +81,7 @@ def _report_html(out: Path, result: dict, measured: Ride, simulated: Ride, g: Ga
         ax.set_title(axis)
     axes[0].set_yticks(range(len(bands)), [b[5:] for b in bands], fontsize=6)
     fig.colorbar(im, ax=axes, label="ln(measured / simulated band RMS)")
-    imgs.append(("Gap map: third-octave bands by phase", _figure(fig)))
+    imgs.append(("Gap map: third-octave bands by phase", png_base64(fig, dpi=80)))
     plt.close(fig)
     rows = "".join(f"<tr><td>{html.escape(' / '.join(k))}</td><td>{v:+.3f}</td>"
                    f"<td>{100 * s:.1f} %</td></tr>" for k, v, s in g.top(15))

@@ -15,7 +15,6 @@ column was not sampled), bit for bit what reading the CSV back gives.
 from __future__ import annotations
 
 import ctypes
-import os
 import time
 from pathlib import Path
 from typing import Protocol
@@ -24,6 +23,7 @@ import numpy as np
 import yaml
 
 from cosim.errors import UserError
+from cosim.files import write_atomic
 from cosim.master.execution import Execution
 from cosim.master.plan import Plan
 from cosim.master.results import Results
@@ -48,12 +48,6 @@ def check_output(csv_path: Path, spec_file: Path) -> None:
         if not head.startswith(f"format: {FORMAT}"):
             raise UserError(f"--out {csv_path}: {side} exists and is not a results sidecar; "
                              "it would be overwritten (choose another name)")
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 class Observer(Protocol):
@@ -135,14 +129,7 @@ class _Sampler:
             t = self.start + k * self.h
             for sim in self.cold.get(d, ()):
                 sim.read_cold(t)
-            row = self.block[self.rows]
-            row[0] = t
-            np.take(self.store, self.src, out=row[1:])
-            if self.extra or self.other:
-                self._read_extra(row, k)
-            if self.scaled is not None:  # variables the spec reads in its own units
-                idx, a, b = self.scaled
-                row[idx] = row[idx] * a + b
+            self._fill(self.block[self.rows], k, t)
         else:
             due = [d for d in self.groups if k % d == 0 or k == self.n_ticks]
             if not due:
@@ -150,14 +137,7 @@ class _Sampler:
             t = self.start + k * self.h
             for sim in {s for d in due for s in self.cold.get(d, ())}:
                 sim.read_cold(t)
-            row = self.block[self.rows]
-            row[0] = self.start + k * self.h
-            np.take(self.store, self.src, out=row[1:])
-            if self.extra or self.other:
-                self._read_extra(row, k)
-            if self.scaled is not None:  # variables the spec reads in its own units
-                idx, a, b = self.scaled
-                row[idx] = row[idx] * a + b
+            self._fill(self.block[self.rows], k, t)
             pattern = tuple(due)
             cols = self._patterns.get(pattern)
             if cols is None:  # the columns of the due groups, with time
@@ -167,6 +147,17 @@ class _Sampler:
         self.rows += 1
         if self.rows == BLOCK_ROWS or time.perf_counter() - self.last_flush > self.flush_interval:
             self.flush()
+
+    def _fill(self, row: np.ndarray, k: int, t: float) -> None:
+        """Row k's cells: time, the outputs from the shared values, the other variables
+        from their FMUs, in the spec's units."""
+        row[0] = t
+        np.take(self.store, self.src, out=row[1:])
+        if self.extra or self.other:
+            self._read_extra(row, k)
+        if self.scaled is not None:  # variables the spec reads in its own units
+            idx, a, b = self.scaled
+            row[idx] = row[idx] * a + b
 
     def _read_extra(self, row: np.ndarray, k: int) -> None:
         t = self.start + k * self.h
@@ -225,7 +216,7 @@ class CsvRecorder(_Sampler):
 
     def _write_sidecar(self, status: str) -> None:
         meta = {"format": FORMAT, "status": status, **self.meta}
-        _write_atomic(sidecar_path(self.path), yaml.safe_dump(meta, sort_keys=False))
+        write_atomic(sidecar_path(self.path), yaml.safe_dump(meta, sort_keys=False))
 
 
 class MemoryRecorder(_Sampler):

@@ -17,6 +17,7 @@ import numpy as np
 from cosim.errors import CheckError
 from cosim.fmi.description import FmuError, FmuInfo, Variable, load_fmu_info, resolve
 from cosim.master.ports import check_value, lookup, view
+from cosim.master.schedule import Scheduled, plan_schedule
 from cosim.spec.model import ConnectionSpec, SystemSpec
 from cosim.spec.units import UnitError, conversion
 
@@ -59,6 +60,7 @@ class Plan:
     loops: list[list[str]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     parameters: dict[str, dict[str, object]] = field(default_factory=dict)  # FMU names, numbers
+    schedule: list[Scheduled] = field(default_factory=list)  # timed sets (a manipulator)
 
     def variable(self, name: str) -> Variable | None:
         """A `component.variable` of the spec as the spec sees it (its unit, its scale
@@ -158,10 +160,12 @@ def build_plan(spec: SystemSpec) -> Plan:
                 name = comp.spec_name(var.name)
                 start = comp.parameters.get(name, var.start)
                 unconnected.append((comp.name, name, start))
+    connected = {c: {lk.dst_var.name for lk in links if lk.dst == c} for c in spec.components}
+    schedule = plan_schedule(spec, infos, connected, n_ticks, problems)
     if problems:
         raise CheckError(problems, notes)
     return Plan(spec, infos, decimation, links, stages, graph, ports, columns, n_ticks, seeds,
-                unconnected, loops, notes, parameters)
+                unconnected, loops, notes, parameters, schedule)
 
 
 def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> list[Link]:

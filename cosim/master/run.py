@@ -13,6 +13,7 @@ from cosim.master.execution import Execution, SimulationError
 from cosim.master.observer import CsvRecorder, MemoryRecorder, Observer, check_output
 from cosim.master.plan import Plan, build_plan
 from cosim.master.results import Results
+from cosim.master.schedule import Manipulator
 from cosim.spec.load import Overrides, load_spec
 from cosim.spec.model import SystemSpec
 
@@ -99,6 +100,8 @@ def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
         try:
             master.initialise()
             startup = time.perf_counter() - t0
+            if plan.schedule:  # timed sets first: the sample at their time shows them
+                watching.append(Manipulator(plan, ex))
             watching.append(recorder_for(ex))
             watching.extend(make(plan, ex) for make in observers)
             for o in watching:
@@ -122,4 +125,4 @@ def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
         wall = time.perf_counter() - t0
         for o in watching:
             o.finished("completed", wall_time_s=wall, loop_iterations=master.iterations)
-    return watching[0], wall, startup, master.iterations
+    return watching[1 if plan.schedule else 0], wall, startup, master.iterations

@@ -30,6 +30,19 @@ def _plt():
     return plt
 
 
+def png_base64(fig, **savefig) -> str:
+    """A figure as a base64 PNG (for a self-contained page); the figure is closed."""
+    import base64
+    import io
+
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, format="png", **savefig)
+    finally:
+        _plt().close(fig)
+    return base64.b64encode(buf.getvalue()).decode()
+
+
 def time_signals(rides: list[tuple[str, Ride, dict]], out: Path) -> Path:
     plt = _plt()
     fig, axes = plt.subplots(4, 1, figsize=(12, 10), sharex=True)

@@ -71,6 +71,17 @@ class LoopSettings:
     max_iterations: int = 50
 
 
+@dataclass(frozen=True)
+class TimedSet:
+    """`experiment.schedule`: at `at` s, the variable `target` (component.variable) takes
+    `value` (a manipulator: `cosim.master.schedule`)."""
+
+    at: float
+    target: str
+    value: Any
+    where: str = "?"
+
+
 @dataclass
 class ExperimentSpec:
     stop: float
@@ -82,6 +93,7 @@ class ExperimentSpec:
     loops: LoopSettings = field(default_factory=LoopSettings)
     record: list[RecordGroup] = field(default_factory=list)
     flush_interval: float = 0.2  # seconds of wall time between flushes of the results file
+    schedule: list[TimedSet] = field(default_factory=list)  # timed sets, in time order
 
 
 @dataclass

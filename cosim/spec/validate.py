@@ -15,6 +15,7 @@ from cosim.spec.model import (
     LoopSettings,
     RecordGroup,
     SystemSpec,
+    TimedSet,
 )
 from cosim.spec.yamlsrc import LDict, LList, plain
 
@@ -32,7 +33,7 @@ _MAP_KEYS = {"name", "unit", "factor", "offset"}
 _CONN_KEYS = {"from", "to", "gain", "offset", "extrapolate"}
 
 
-_EXP_KEYS = {"start", "stop", "step", "algorithm", "order", "seed", "loops", "record",
+_EXP_KEYS = {"start", "stop", "step", "algorithm", "order", "seed", "loops", "record", "schedule",
              "flush_interval"}
 
 
@@ -241,7 +242,35 @@ def _experiment(node: Any, where: str, problems: list[str]) -> ExperimentSpec:
                           algorithm=algorithm, order=[str(o) for o in order] if order else None,
                           seed=seed, loops=loops,
                           record=_record(node.get("record"), node.where("record"), problems),
-                          flush_interval=flush)
+                          flush_interval=flush,
+                          schedule=_schedule(node.get("schedule"), node.where("schedule"),
+                                             problems))
+
+
+def _schedule(node: Any, where: str, problems: list[str]) -> list[TimedSet]:
+    """`schedule: [{at: T, set: {c.v: value, ...}}, ...]`, in time order."""
+    if node is None:
+        return []
+    if not isinstance(node, list):
+        problems.append(f"{where}: experiment.schedule: expected a list of {{at: s, set: "
+                        "{component.variable: value}}")
+        return []
+    out = []
+    for i, item in enumerate(node):
+        here = node.where(i) if hasattr(node, "where") else where
+        if not isinstance(item, dict) or set(item) != {"at", "set"} or not isinstance(
+                item["set"], dict) or isinstance(item["at"], bool) or not isinstance(
+                item["at"], (int, float)):
+            problems.append(f"{here}: experiment.schedule[{i}]: expected {{at: s, set: "
+                            "{component.variable: value}}")
+            continue
+        for target, value in item["set"].items():
+            if "." not in str(target):
+                problems.append(f"{here}: experiment.schedule[{i}].set.{target}: expected "
+                                "component.variable")
+                continue
+            out.append(TimedSet(float(item["at"]), str(target), plain(value), here))
+    return sorted(out, key=lambda s: s.at)
 
 
 def _constants(node: Any, where: str, problems: list[str]) -> dict[str, float]:

@@ -28,6 +28,7 @@ from scipy.signal import welch
 
 from cosim import __version__
 from cosim.errors import UserError
+from cosim.files import atomic, write_atomic
 from cosim.studies.spec import Study, Variant, load_study
 
 BANDS = ((0.5, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 10.0), (10.0, 20.0), (20.0, 40.0),
@@ -35,12 +36,6 @@ BANDS = ((0.5, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 10.0), (10.0, 20.0), (20.0, 4
 SERIES = ("car.acc_x", "car.acc_y", "car.acc_z", "car.position", "car.velocity")
 RECORD = [(list(SERIES), 0.001), (["drive.torque"], 0.01)]  # what the measures need
 KEPT = SERIES + ("drive.torque",)  # the series kept (keep_series): a recording's channels
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def measures_of(ride, wanted: list[str]) -> dict[str, float]:
@@ -115,7 +110,7 @@ def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: 
     record = _record_head(v, os.getpid())
     record.update(status="failed", error=f"the variant's process died ({died})",
                   worker_rss_mb=rss, finished_at=time.time())
-    _write_atomic(Path(out) / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
+    write_atomic(Path(out) / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
     return "failed"
 
 
@@ -161,17 +156,14 @@ def _run_here(v: dict, base: str, out: str, measures: list[str], keep_series: bo
 
             frame = pd.DataFrame({"time": res.time, **{c: res[c] for c in KEPT
                                                        if c in res.columns}})
-            dest = out_dir / "series" / f"{v['id']}.parquet"
-            tmp_pq = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
-            frame.to_parquet(tmp_pq, index=False)
-            os.replace(tmp_pq, dest)
+            _frame_atomic(frame, out_dir / "series" / f"{v['id']}.parquet", "parquet")
         record.update(status="ok", simulation_s=t_sim, sim_wall_s=time.perf_counter() - t1,
                       fmus={c: i.sha256 for c, i in plan.infos.items()})
     except Exception as exc:  # the variant is recorded as failed; the study goes on
         record.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     record["variant_s"] = time.perf_counter() - t0
     record["worker_rss_mb"], record["finished_at"] = rss, time.time()
-    _write_atomic(out_dir / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
+    write_atomic(out_dir / "variants" / f"{v['id']}.json", json.dumps(record, indent=1))
     return record["status"]
 
 
@@ -276,7 +268,7 @@ def run_study(path: str | Path, out: str | Path, workers: int | None = None,
                 "variants": len(variants), "ok": int(sum(r["status"] == "ok" for r in table)),
                 "failed": [r["id"] for r in table if r["status"] != "ok"],
                 "last_run_wall_s": wall, "ran_now": len(todo)}
-    _write_atomic(out / "manifest.json", json.dumps(manifest, indent=1, default=str))
+    write_atomic(out / "manifest.json", json.dumps(manifest, indent=1, default=str))
     if manifest["ok"]:
         from cosim.studies.report import study_report
 
@@ -299,7 +291,7 @@ def _dispatch(study: Study, todo: list[Variant], out: Path, workers, scheduler, 
                 ok = fut.result() == "ok"
             except Exception as exc:  # the worker died: record it, go on
                 vid = fut.key.removeprefix("variant-")
-                _write_atomic(out / "variants" / f"{vid}.json", json.dumps(
+                write_atomic(out / "variants" / f"{vid}.json", json.dumps(
                     {"id": vid, "status": "failed", "error": f"worker lost: {exc}"}))
                 ok = False
             fut.release()  # the record is on disk: the worker need not hold it
@@ -344,9 +336,8 @@ def collect(out: Path, variants: list[Variant]) -> list[dict]:
 
 
 def _frame_atomic(frame, path: Path, kind: str) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    if kind == "parquet":
-        frame.to_parquet(tmp, index=False)
-    else:
-        frame.to_csv(tmp, index=False)
-    os.replace(tmp, path)
+    with atomic(path) as tmp:
+        if kind == "parquet":
+            frame.to_parquet(tmp, index=False)
+        else:
+            frame.to_csv(tmp, index=False)

@@ -1,0 +1,30 @@
+"""Where the data cosim ships is: the specs of the thesis' elevators (`SPECS`), their FMU
+sources (`FMUS_SRC`), the effects catalogue (`CATALOGUE`) and the gap benchmark's truth
+(`TRUTH`), found through the package (`importlib.resources`), so an installed cosim finds
+them as a checkout does; and where FMUs are built (`build_dir`)."""
+
+from __future__ import annotations
+
+import os
+from importlib.resources import files
+from pathlib import Path
+
+# a folder on disk in both an installed package and a checkout (where its entries are links
+# to the repository's folders: resolved, so messages name the repository's files)
+DATA = Path(str(files("cosim") / "data"))
+SPECS = (DATA / "system_specs").resolve()
+FMUS_SRC = (DATA / "fmus_src").resolve()
+TRUTH = (DATA / "truth").resolve()
+CATALOGUE = SPECS / "effects.yaml"
+CHECKOUT = Path(__file__).resolve().parent.parent  # the repository, where cosim runs from one
+
+
+def build_dir() -> Path:
+    """Where `cosim build` puts FMUs: $COSIM_BUILD_DIR; in a checkout its `build/`; else the
+    user's cache ($XDG_CACHE_HOME or ~/.cache, `elevator-cosim/build`)."""
+    if os.environ.get("COSIM_BUILD_DIR"):
+        return Path(os.environ["COSIM_BUILD_DIR"])
+    if (CHECKOUT / "pyproject.toml").is_file() and (CHECKOUT / "fmus_src").is_dir():
+        return CHECKOUT / "build"
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return cache / "elevator-cosim" / "build"

@@ -101,3 +101,14 @@ class SimulationError(RunError):
         tail = "".join(f"\n    {line}" for line in log[-10:])
         super().__init__(f"component {component!r} failed at t = {time:.6g} s: {what}"
                          + (f"\n  its log:{tail}" if log else ""))
+
+
+class Interrupted(RunError):
+    """A run stopped by SIGINT (Ctrl-C) or SIGTERM between two steps; what it recorded up
+    to then is kept and its sidecar says `interrupted`. The CLI exits 128 + the signal."""
+
+    def __init__(self, time: float, signum: int):
+        import signal
+
+        self.time, self.signum = time, signum
+        super().__init__(f"interrupted at t = {time:.6g} s ({signal.Signals(signum).name})")

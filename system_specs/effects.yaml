@@ -1,4 +1,4 @@
-# The catalogue of unmodelled effects (issue: effects catalogue). Each effect is physics in
+# The catalogue of unmodelled effects. Each effect is physics in
 # the FMUs, set by parameters; at its neutral value the run is the nominal run.
 # status: "in the FMUs" (the parameters exist and act) or "to build" (named here, not yet
 # physics: the diagnosis must not offer it until it is). 17 are in the FMUs; each one's
@@ -41,7 +41,7 @@ effects:
     # at constant speed, as the rail's height at the bottom shoes (the bin's height, plus
     # offset, plus the expression over the component's parameters: the bottom shoes above
     # the car's floor), its axis as the channel. offset 0.5 m: as the first locator had it
-    # (half a bin; not derived). Issue 29 fits the height instead.
+    # (half a bin; not derived: a located height is a guess, not a fit).
     locate: {offset: 0.5, height: "com_height - shoe_bottom", component: car,
              channel: {acc_x: 0, acc_y: 1}}
     signature: a lateral transient when the top and then the bottom shoes pass, 2.5 m apart

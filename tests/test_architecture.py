@@ -12,8 +12,9 @@ from pathlib import Path
 import networkx as nx
 
 ROOT = Path(__file__).resolve().parent.parent / "cosim"
-LAYERS = [{"errors", "resources", "data", "files"}, {"spec"}, {"fmi"}, {"master"}, {"exchange", "rides"},
-          {"gap", "studies"}, {"diagnosis"}, {"benchmark", "elevator"}, {"cli"}]
+LAYERS = [{"errors", "resources", "data", "files"}, {"spec"}, {"fmi"}, {"master"},
+          {"exchange", "rides"}, {"gap", "studies"}, {"diagnosis"}, {"benchmark", "elevator"},
+          {"cli"}]
 LEVEL = {pkg: i for i, layer in enumerate(LAYERS) for pkg in layer}
 MAX_LINES = 420  # "about 400"
 

@@ -1,8 +1,10 @@
-"""The `cosim` command line. Exit codes: 0 ok, 1 a problem in the input or the run, 2 usage."""
+"""The `cosim` command line. Exit codes: 0 ok, 1 a problem in the input or the run, 2 usage,
+130 / 143 interrupted by SIGINT / SIGTERM (what the run recorded up to then is kept)."""
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import traceback
 import zipfile
@@ -26,8 +28,30 @@ from cosim.cli.commands import (
     cmd_study,
     cmd_thesis_check,
 )
-from cosim.errors import CosimError, SpecError
+from cosim.errors import CosimError, Interrupted, SpecError
 from cosim.master.plan import CheckError
+
+
+def _positive_time(text: str) -> float:
+    """A stop time, a rate: a finite number above 0 (argparse names the option)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"{text}: valid is a finite number above 0")
+    return value
+
+
+def _count(text: str) -> int:
+    """A seed, a number of workers: a whole number >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text}: valid is a whole number >= 0")
+    return value
 
 
 def parser() -> argparse.ArgumentParser:
@@ -47,13 +71,16 @@ def parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run a spec")
     r.add_argument("spec")
     r.add_argument("--out", default=None, help="results CSV (default results/NAME.csv)")
-    r.add_argument("--stop-time", type=float, default=None)
+    r.add_argument("--stop-time", type=_positive_time, default=None, metavar="S",
+                   help="end the run at S seconds (default: the spec's experiment.stop)")
     r.add_argument("--set", action="append", default=[], metavar="C.P=V",
                    help="override a parameter, e.g. --set car.load=630")
-    r.add_argument("--seed", type=int, default=None)
+    r.add_argument("--seed", type=_count, default=None, metavar="N",
+                   help="the experiment seed (default: the spec's experiment.seed)")
     r.add_argument("--recording", default=None, metavar="OUT.csv",
                    help="also write the car's sensor as a measured recording (with sidecar)")
-    r.add_argument("--rate", type=float, default=1000.0, help="recording sample rate, Hz")
+    r.add_argument("--rate", type=_positive_time, default=1000.0,
+                   help="recording sample rate, Hz")
     r.add_argument("--gravity", action="store_true", help="recording: include gravity on z")
     r.add_argument("--sensor-noise", type=float, default=0.0, metavar="PSD",
                    help="recording: white sensor noise, one-sided PSD in (m/s²)²/Hz")
@@ -92,7 +119,7 @@ def parser() -> argparse.ArgumentParser:
     st = sub.add_parser("study", help="run a study's variants on Dask (resumable)")
     st.add_argument("study")
     st.add_argument("--out", required=True, help="study folder (finished variants are kept)")
-    st.add_argument("--workers", type=int, default=None, help="local worker processes "
+    st.add_argument("--workers", type=_count, default=None, help="local worker processes "
                     "(default: one per core)")
     st.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
@@ -103,7 +130,7 @@ def parser() -> argparse.ArgumentParser:
                                          "classifier on held-out seed groups")
     ds.add_argument("study")
     ds.add_argument("--out", required=True)
-    ds.add_argument("--workers", type=int, default=None)
+    ds.add_argument("--workers", type=_count, default=None)
     ds.add_argument("--scheduler", default=None, metavar="ADDRESS")
     ds.add_argument("--no-progress", action="store_true")
     ds.set_defaults(fn=cmd_dataset)
@@ -112,7 +139,8 @@ def parser() -> argparse.ArgumentParser:
     es.add_argument("spec")
     es.add_argument("out", help="OUT.ssp")
     es.add_argument("--set", action="append", default=[], metavar="C.P=V")
-    es.add_argument("--stop-time", type=float, default=None)
+    es.add_argument("--stop-time", type=_positive_time, default=None, metavar="S",
+                    help="the SSP's stop time (default: the spec's)")
     es.set_defaults(fn=cmd_export_ssp)
     ef = sub.add_parser("export-fmu", help="the whole co-simulation as one FMI 2.0 "
                                            "co-simulation FMU")
@@ -132,7 +160,7 @@ def parser() -> argparse.ArgumentParser:
                     "see (none: the second part of each ride)")
     dg.add_argument("--out", required=True)
     dg.add_argument("--set", action="append", default=[], metavar="C.P=V")
-    dg.add_argument("--workers", type=int, default=2)
+    dg.add_argument("--workers", type=_count, default=2)
     dg.add_argument("--exclude", action="append", default=[], metavar="EFFECT",
                     help="leave an effect of the catalogue out")
     dg.add_argument("--no-figures", action="store_true")
@@ -141,9 +169,9 @@ def parser() -> argparse.ArgumentParser:
                                               "model whose effects are withheld")
     gb.add_argument("--out", required=True, help="resumable: a rerun goes on where it stopped")
     gb.add_argument("--cases", type=int, default=None, help="the first N cases (default all)")
-    gb.add_argument("--seed", type=int, default=None, help="default: a fresh one (kept in "
+    gb.add_argument("--seed", type=_count, default=None, help="default: a fresh one (kept in "
                     "DIR for a resume)")
-    gb.add_argument("--workers", type=int, default=2)
+    gb.add_argument("--workers", type=_count, default=2)
     gb.add_argument("--only", nargs="*", default=[], metavar="CASE",
                     help="cases whose id starts with these")
     gb.add_argument("--truth", default=None, help="the truth's folder (default "
@@ -177,6 +205,12 @@ def main(argv: list[str] | None = None) -> int:
         for line in problems:
             print(f"  {line}", file=sys.stderr)
         return _failed(args)
+    except Interrupted as exc:  # the run's results up to then are kept
+        print(f"{exc}; what it recorded is kept", file=sys.stderr)
+        return 128 + exc.signum
+    except KeyboardInterrupt:
+        print("interrupted (SIGINT)", file=sys.stderr)
+        return 130
     except (CosimError, OSError, zipfile.BadZipFile) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return _failed(args)

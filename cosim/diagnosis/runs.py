@@ -21,7 +21,7 @@ from scipy.signal import welch
 
 from cosim.diagnosis.residual import Residual, residual
 from cosim.diagnosis.thresholds import Thresholds
-from cosim.errors import CosimError, DiagnoseError
+from cosim.errors import CosimError, DiagnoseError, Interrupted
 from cosim.gap.metric import Gap, gap
 from cosim.gap.reproduce import align, reproduction, shift
 from cosim.rides.analysis import AXES, kinematics
@@ -71,6 +71,8 @@ def _run_one(job: tuple) -> Ride | str:
             return read_ride(out)
         res, _ = simulate_in_memory(spec, overrides=overrides, stop_time=stop, seed=seed)
         return ride_of(res)
+    except Interrupted:
+        raise  # not a failed run: the diagnosis stops
     except CosimError as exc:
         return f"{type(exc).__name__}: {exc}"
 

@@ -36,7 +36,7 @@ class Thresholds:
     significant: float = 1.3
     """G below this multiple of its floor (fitting and held out, and no feature beyond
     max_z): no significant gap. Set with the first diagnosis (787bab0) as a margin over
-    the replicas' own G; no false-alarm rate was measured for it (issue 29 asks for one)."""
+    the replicas' own G; no false-alarm rate was measured for it."""
     max_z: float = 6.0
     """A single feature this many replicate scatters off is a gap by itself: with about
     200 features a Gaussian null exceeds 6 sd with a probability of 4e-7."""

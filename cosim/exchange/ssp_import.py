@@ -13,6 +13,7 @@ entries with absolute paths or `..` are refused; on any problem nothing is left 
 
 from __future__ import annotations
 
+import io
 import os
 import shutil
 import tempfile
@@ -25,16 +26,29 @@ import yaml
 from cosim.errors import SspError
 from cosim.exchange.ssp import NS
 from cosim.fmi.description import FmuError, load_fmu_info
+from cosim.fmi.unzip import unsafe_entry
 from cosim.spec.units import conversion
 
 
 def _safe_names(z: zipfile.ZipFile, where: str) -> list[str]:
+    """The package's entries, refused whole where one (or one inside an FMU it carries)
+    would be extracted outside its folder."""
     names = z.namelist()
+    bad = unsafe_entry(names)
+    if bad is not None:
+        raise SspError(f"{where}: entry {bad!r} would be extracted outside the package "
+                       "(absolute or with '..'): refused, nothing extracted")
     for name in names:
-        p = PurePosixPath(name)
-        if p.is_absolute() or name.startswith(("/", "\\")) or ".." in p.parts or ":" in p.parts[0]:
-            raise SspError(f"{where}: entry {name!r} would be extracted outside the package "
-                           "(absolute or with '..'): refused, nothing extracted")
+        if name.lower().endswith(".fmu"):
+            try:
+                with zipfile.ZipFile(io.BytesIO(z.read(name))) as inner:
+                    bad = unsafe_entry(inner.namelist())
+            except zipfile.BadZipFile:
+                raise SspError(f"{where}: {name} is not an FMU (not a zip archive)") from None
+            if bad is not None:
+                raise SspError(f"{where}: {name}: entry {bad!r} would be extracted outside "
+                               "the FMU's folder (absolute or with '..'): refused, nothing "
+                               "extracted")
     return names
 
 

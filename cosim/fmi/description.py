@@ -18,6 +18,7 @@ from fmpy.model_description import ModelDescription, ModelVariable
 from cosim.errors import FmuError
 from cosim.fmi.build import BuildError, ensure_built
 from cosim.fmi.platform import platform_folder
+from cosim.fmi.unzip import unsafe_entry
 from cosim.spec.units import BASE, Unit, UnitError, parse_unit
 
 
@@ -95,6 +96,10 @@ def load_fmu_info(path: Path) -> FmuInfo:
         raise FmuError(f"{path}: not an FMU (no modelDescription.xml in the archive)") from None
     except (zipfile.BadZipFile, ET.ParseError) as exc:
         raise FmuError(f"{path}: cannot read modelDescription.xml: {exc}") from None
+    bad = unsafe_entry(entries)
+    if bad is not None:
+        raise FmuError(f"{path}: entry {bad!r} would be extracted outside its folder (absolute "
+                       "or with '..'): refused")
     version = root.get("fmiVersion", "?")
     if version != "2.0":
         raise FmuError(f"{path}: FMI {version}; only FMI 2.0 co-simulation is supported")

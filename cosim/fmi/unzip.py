@@ -13,17 +13,36 @@ import atexit
 import shutil
 import sys
 import tempfile
-from pathlib import Path
+import zipfile
+from pathlib import Path, PurePosixPath
 
 import fmpy
 
+from cosim.errors import FmuError
+
 _FOLDERS: dict[str, Path] = {}
+
+
+def unsafe_entry(names: list[str]) -> str | None:
+    """The first archive entry that would land outside the folder it is extracted into
+    (absolute, a drive, or with '..'), or None."""
+    for name in names:
+        p = PurePosixPath(name.replace("\\", "/"))
+        if p.is_absolute() or name.startswith(("/", "\\")) or ".." in p.parts or \
+                (p.parts and ":" in p.parts[0]):
+            return name
+    return None
 
 
 def extracted(fmu: Path, sha256: str) -> Path:
     """The folder holding this FMU's content, extracted on first use in this process."""
     folder = _FOLDERS.get(sha256)
     if folder is None or not folder.is_dir():
+        with zipfile.ZipFile(fmu) as z:
+            bad = unsafe_entry(z.namelist())
+        if bad is not None:
+            raise FmuError(f"{fmu}: entry {bad!r} would be extracted outside its folder "
+                           "(absolute or with '..'): refused, nothing extracted")
         folder = Path(tempfile.mkdtemp(prefix=f"cosim_{fmu.stem}_"))
         fmpy.extract(str(fmu), str(folder))
         _FOLDERS[sha256] = folder

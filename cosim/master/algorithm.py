@@ -10,12 +10,13 @@ components is an algebraic loop, iterated by rollback until its connections agre
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 
 import numpy as np
 
-from cosim.errors import LoopError
+from cosim.errors import LoopError, SimulationError
 from cosim.master.execution import Execution, Simulator
 from cosim.master.plan import Plan
 
@@ -116,6 +117,7 @@ class Master:
         h, start, n = self.h, self.start, self.n_ticks
         stages = [(st if len(st) > 1 else st[0], self.dec[st[0].name]) for st in self.stages]
         held = bool(self.ex.held_slices)
+        values = self.ex.values
         last_report = time.perf_counter()
         for k in range(k0, k1):
             t = start + k * h
@@ -146,6 +148,8 @@ class Master:
                     self._get_outputs(s, t + hk)
             if held:
                 self.ex.publish(k + 1, n)
+            if not math.isfinite(values.sum()):  # (1 us a tick: a sum carries nan and inf)
+                self._not_finite(start + (k + 1) * h)
             if on_tick is not None:
                 on_tick(k + 1)
             if progress is not None and k % 1000 == 0:
@@ -153,6 +157,21 @@ class Master:
                 if now - last_report > 0.5:
                     progress((k + 1) / n)
                     last_report = now
+
+    def _not_finite(self, t: float) -> None:
+        """An output turned nan or infinite (an FMU that diverged, a division by zero):
+        the run stops, naming the component, the variable and the time."""
+        values = self.ex.values
+        finite = np.isfinite(values)
+        if finite.all():
+            return  # large finite outputs whose sum overflowed: nothing is wrong
+        bad = int(np.flatnonzero(~finite)[0])
+        for sim in self.ex.simulators.values():
+            for name, i in sim.out_index.items():
+                if i == bad:
+                    raise sim.fail(t, f"its output {name} is {values[bad]} (valid: a finite "
+                                      "number; the run stops here)")
+        raise SimulationError("?", t, f"a value the master holds is {values[bad]}", [])
 
     def _set_inputs(self, sim: Simulator, t: float) -> None:
         sim.set_inputs(self.ex.store, t)

@@ -157,7 +157,10 @@ class IsolatedSlave:
 
 
 def _serve(conn, guid: str, unzip: str, model: str, name: str) -> None:
-    """The child: hold the FMU and answer the parent's requests until told to close."""
+    """The child: hold the FMU and answer the parent's requests until told to close. A
+    Ctrl-C reaches the whole process group: the parent ends the run, the child waits to be
+    told."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     from cosim.fmi.adapter import callbacks_for, raw_functions
 
     log: deque = deque(maxlen=50)

@@ -7,9 +7,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-_FAST = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when present
+from cosim.spec.yamlsrc import safe_load
 
 
 @dataclass
@@ -42,5 +41,5 @@ def read_results(path: str | Path) -> Results:
         data = np.empty((0, len(header)))
     data = data.reshape(-1, len(header))
     side = path.with_suffix(".yaml")
-    meta = yaml.load(side.read_text(encoding="utf-8"), Loader=_FAST) if side.is_file() else {}
+    meta = safe_load(side.read_text(encoding="utf-8"), str(side)) if side.is_file() else {}
     return Results(data[:, 0], {h: data[:, i] for i, h in enumerate(header) if i}, meta or {})

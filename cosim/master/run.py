@@ -2,12 +2,19 @@
 
 from __future__ import annotations
 
+import math
+import signal
+import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from cosim import __version__
+from cosim.errors import Interrupted, SpecError
 from cosim.master.algorithm import LoopError, Master
 from cosim.master.execution import Execution, SimulationError
 from cosim.master.observer import CsvRecorder, MemoryRecorder, Observer, check_output
@@ -33,10 +40,17 @@ def prepare(spec: SystemSpec | str | Path, *, overrides: Overrides | None = None
     """Load (if a path), apply command-line changes and check: the plan of a run."""
     if not isinstance(spec, SystemSpec):
         spec = load_spec(spec, overrides)
+    exp = spec.experiment
     if stop_time is not None:
-        spec.experiment.stop = float(stop_time)
+        if isinstance(stop_time, bool) or not isinstance(stop_time, (int, float)) or \
+                not math.isfinite(stop_time) or stop_time <= exp.start:
+            raise SpecError([f"stop time {stop_time!r}: valid is a finite time after the "
+                             f"start ({exp.start:g} s) of {spec.file}"])
+        exp.stop = float(stop_time)
     if seed is not None:
-        spec.experiment.seed = int(seed)
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise SpecError([f"seed {seed!r}: valid is a whole number >= 0"])
+        exp.seed = int(seed)
     return build_plan(spec)
 
 
@@ -94,7 +108,7 @@ def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
     the observers (each told `finished` however the run ends); the recorder, wall time,
     start-up time and loop iterations."""
     t0 = time.perf_counter()
-    with Execution(plan) as ex:
+    with Execution(plan) as ex, _signals() as stop:
         master = Master(plan, ex)
         watching: list[Observer] = []
         try:
@@ -106,13 +120,19 @@ def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
             watching.extend(make(plan, ex) for make in observers)
             for o in watching:
                 o.started()
-            if len(watching) == 1:
-                tick = watching[0].step_complete
-            else:
-                def tick(k: int) -> None:
-                    for o in watching:
-                        o.step_complete(k)
+            steps = [o.step_complete for o in watching]
+            exp = plan.spec.experiment
+
+            def tick(k: int) -> None:
+                for step in steps:
+                    step(k)
+                if stop:  # a signal arrived during the step: end between two steps
+                    raise Interrupted(exp.start + k * exp.step, stop[0])
             master.run(tick, progress)
+        except Interrupted as exc:
+            for o in watching:
+                o.finished("interrupted", error=str(exc), wall_time_s=time.perf_counter() - t0)
+            raise
         except (SimulationError, LoopError) as exc:
             for o in watching:
                 o.finished("failed", error=str(exc), wall_time_s=time.perf_counter() - t0)
@@ -126,3 +146,25 @@ def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
         for o in watching:
             o.finished("completed", wall_time_s=wall, loop_iterations=master.iterations)
     return watching[1 if plan.schedule else 0], wall, startup, master.iterations
+
+
+@contextmanager
+def _signals() -> Iterator[list[int]]:
+    """While a run steps, SIGINT and SIGTERM only note themselves (a list that holds the
+    signal): the run ends between two steps, not inside an FMU's step (where Python's own
+    KeyboardInterrupt would surface as the FMU's failure). The handlers before are restored.
+    Off the main thread (a worker's thread) signals stay as they are."""
+    got: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield got
+        return
+
+    def note(signum, frame):
+        if not got:
+            got.append(signum)
+    before = {s: signal.signal(s, note) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield got
+    finally:
+        for s, handler in before.items():
+            signal.signal(s, handler)

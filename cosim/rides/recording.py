@@ -18,10 +18,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from cosim.errors import RecordingError
+from cosim.errors import RecordingError, YamlError
 from cosim.spec.units import UnitError, conversion, parse_unit
-
-_FAST = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when present
+from cosim.spec.yamlsrc import safe_load
 
 CHANNELS = ("acc_x", "acc_y", "acc_z", "position", "velocity", "motor_torque", "motor_speed",
             "motor_current_q")
@@ -62,9 +61,11 @@ def _read_sidecar(path: Path) -> dict | None:
     if not side.is_file():
         return None
     try:
-        data = yaml.load(side.read_text(encoding="utf-8"), Loader=_FAST) or {}
+        data = safe_load(side.read_text(encoding="utf-8"), str(side)) or {}
     except yaml.YAMLError as exc:
         raise RecordingError(f"{side}: not valid YAML: {exc}") from None
+    except YamlError as exc:
+        raise RecordingError(str(exc)) from None
     if not isinstance(data, dict):
         raise RecordingError(f"{side}: a sidecar must be a mapping")
     return data

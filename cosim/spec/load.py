@@ -180,7 +180,7 @@ def _apply_set(raw: LDict, target: str, value: Any, label: str, problems: list[s
                             f"{', '.join(consts or {}) or 'none'})")
             return
         consts[param] = value
-        consts.origins[param] = ("--set", 0)
+        consts.origins[param] = (label, 0)
         return
     comps = raw.get("components") or {}
     if comp not in comps or not isinstance(comps[comp], dict):
@@ -192,4 +192,4 @@ def _apply_set(raw: LDict, target: str, value: Any, label: str, problems: list[s
         params = LDict(file="--set")
         comps[comp]["parameters"] = params
     params[param] = value
-    params.origins[param] = ("--set", 0)
+    params.origins[param] = (label, 0)

@@ -3,6 +3,7 @@ its file, line and key path."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -46,6 +47,9 @@ def _number(node: LDict, key: str, problems: list[str], *, default: Any = None,
     value = node[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         problems.append(f"{node.where(key)}: {prefix}{key}: {value!r} is not a number")
+        return default
+    if not math.isfinite(value):
+        problems.append(f"{node.where(key)}: {prefix}{key}: {value} (valid: a finite number)")
         return default
     if positive and not value > 0:
         problems.append(f"{node.where(key)}: {prefix}{key}: must be positive, got {value}")
@@ -269,6 +273,10 @@ def _schedule(node: Any, where: str, problems: list[str]) -> list[TimedSet]:
                 problems.append(f"{here}: experiment.schedule[{i}].set.{target}: expected "
                                 "component.variable")
                 continue
+            if isinstance(value, float) and not math.isfinite(value):
+                problems.append(f"{here}: experiment.schedule[{i}].set.{target}: {value} "
+                                "(valid: a finite number)")
+                continue
             out.append(TimedSet(float(item["at"]), str(target), plain(value), here))
     return sorted(out, key=lambda s: s.at)
 
@@ -287,6 +295,8 @@ def _constants(node: Any, where: str, problems: list[str]) -> dict[str, float]:
                 value = evaluate(value.lstrip()[1:], out)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ExprError(f"{value!r} is not a number or an '= expression'")
+            if not math.isfinite(value):
+                raise ExprError(f"{value} (valid: a finite number)")
             out[str(name)] = value
         except ExprError as exc:
             problems.append(f"{at}: constants.{name}: {exc}")
@@ -308,12 +318,16 @@ def _resolve_expressions(components: dict[str, ComponentSpec], constants: dict[s
                 problems.append(f"{comp.where}: components.{comp.name}.variables.{ours}."
                                 "factor: 0 (valid: any number but 0)")
         for key, value in comp.parameters.items():
+            where = f"{comp.param_where.get(key, comp.where)}: components.{comp.name}." \
+                    f"parameters.{key}"
             if is_expression(value):
                 try:
-                    comp.parameters[key] = evaluate(value.lstrip()[1:], constants)
+                    value = comp.parameters[key] = evaluate(value.lstrip()[1:], constants)
                 except ExprError as exc:
-                    problems.append(f"{comp.param_where.get(key, comp.where)}: components."
-                                    f"{comp.name}.parameters.{key}: {exc}")
+                    problems.append(f"{where}: {exc}")
+                    continue
+            if isinstance(value, float) and not math.isfinite(value):
+                problems.append(f"{where}: {value} (valid: a finite number)")
 
 
 def validate(raw: LDict, path: Path, problems: list[str]) -> SystemSpec:

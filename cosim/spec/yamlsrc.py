@@ -25,7 +25,7 @@ class Located:
     def where(self, key: Any = None) -> str:
         if key is not None and key in self.origins:
             file, line = self.origins[key]
-            return f"{file}:{line}"
+            return f"{file}:{line}" if line else file  # line 0: not from a file (--set)
         return f"{self.file}:{self.line}" if self.line else self.file
 
     def file_of(self, key: Any) -> str:
@@ -46,6 +46,60 @@ class LList(list, Located):
 
 class _Loader(yaml.SafeLoader):
     """SafeLoader that reads 2.6e6 and 1e-3 as numbers (YAML 1.2), not strings."""
+
+
+_FAST = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when present
+# Aliases may expand a file to at most this many nodes: the largest spec or sidecar we write
+# (a results sidecar with its merged spec) has about 1,200; an alias bomb of ten lines
+# expands to 10^9, which would take the machine's memory in the walk that reads it.
+MAX_NODES = 200_000
+
+
+def check_expansion(root: yaml.Node, where: str) -> None:
+    """Refuse a document whose aliases expand beyond MAX_NODES nodes or refer to their own
+    anchor (a recursive structure), before anything walks it; the file and line named."""
+    sizes: dict[int, int] = {}
+    path: set[int] = set()
+
+    def size(node: yaml.Node) -> int:
+        key = id(node)
+        if key in sizes:
+            return sizes[key]
+        if key in path:
+            raise YamlError(f"{where}:{node.start_mark.line + 1}: an alias refers to the "
+                            "node that holds it (a recursive structure): not allowed")
+        path.add(key)
+        if isinstance(node, yaml.MappingNode):
+            n = 1 + sum(size(k) + size(v) for k, v in node.value)
+        elif isinstance(node, yaml.SequenceNode):
+            n = 1 + sum(size(v) for v in node.value)
+        else:
+            n = 1
+        path.discard(key)
+        if n > MAX_NODES:
+            raise YamlError(f"{where}:{node.start_mark.line + 1}: its aliases expand to more "
+                            f"than {MAX_NODES} nodes (valid: a document of fewer; an alias "
+                            "bomb is refused)")
+        sizes[key] = n
+        return n
+    try:
+        size(root)
+    except RecursionError:
+        raise YamlError(f"{where}: nested too deeply to read") from None
+
+
+def safe_load(text: str, where: str, loader: type = _FAST) -> Any:
+    """A YAML document as plain Python (safe types only), its alias expansion checked
+    first (`check_expansion`); `where` names it in errors."""
+    ld = loader(text)
+    try:
+        node = ld.get_single_node()
+        if node is None:
+            return None
+        check_expansion(node, where)
+        return ld.construct_document(node)
+    finally:
+        ld.dispose()
 
 
 _Loader.add_implicit_resolver(
@@ -87,9 +141,14 @@ def load_yaml(path: Path) -> Any:
     loader = _Loader(text)
     try:
         node = loader.get_single_node()
-        return None if node is None else _convert(node, loader, str(path))
+        if node is None:
+            return None
+        check_expansion(node, str(path))
+        return _convert(node, loader, str(path))
     except yaml.YAMLError as exc:
         raise YamlError(f"{path}: not valid YAML: {exc}") from None
+    except RecursionError:
+        raise YamlError(f"{path}: nested too deeply to read") from None
     finally:
         loader.dispose()
 

@@ -1,0 +1,35 @@
+"""The one error family at the command line: a user error or a failed run is one line and
+exit 1 (with `--debug`, its traceback too); anything else is a bug and keeps its traceback."""
+
+from __future__ import annotations
+
+import pytest
+
+from cosim.cli import main as cli
+from cosim.errors import CosimError, RunError, SimulationError, SpecError, UserError
+
+
+def test_the_family_has_two_roots_that_stay_value_and_runtime_errors():
+    assert issubclass(SpecError, UserError) and issubclass(SpecError, ValueError)
+    assert issubclass(SimulationError, RunError) and issubclass(SimulationError, RuntimeError)
+    assert issubclass(UserError, CosimError) and issubclass(RunError, CosimError)
+
+
+def _failing(exc):
+    def fn(args):
+        raise exc
+    return fn
+
+
+def test_user_and_run_errors_are_one_line_and_bugs_keep_their_traceback(monkeypatch, capsys):
+    monkeypatch.setattr(cli, "cmd_effects", _failing(UserError("effects.yaml: bad")))
+    assert cli.main(["effects"]) == 1
+    err = capsys.readouterr().err
+    assert err == "error: effects.yaml: bad\n"
+    assert cli.main(["--debug", "effects"]) == 1
+    assert "Traceback" in capsys.readouterr().err
+    monkeypatch.setattr(cli, "cmd_effects", _failing(RunError("component 'x' failed")))
+    assert cli.main(["effects"]) == 1
+    monkeypatch.setattr(cli, "cmd_effects", _failing(KeyError("a bug")))
+    with pytest.raises(KeyError):
+        cli.main(["effects"])

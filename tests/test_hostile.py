@@ -1,0 +1,175 @@
+"""Hostile and unlucky input: each case and the one line it gets (the file, the field or the
+variable named, and what would be valid), its exit code, and what it leaves behind."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import tracemalloc
+import zipfile
+from pathlib import Path
+
+import pytest
+from elevator_helpers import SPECS
+
+from cosim import read_results
+from cosim.cli.main import main
+from cosim.errors import YamlError
+from cosim.spec.yamlsrc import load_yaml
+
+BOMB = """a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]
+b: &b [*a,*a,*a,*a,*a,*a,*a,*a,*a]
+c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b]
+d: &d [*c,*c,*c,*c,*c,*c,*c,*c,*c]
+e: &e [*d,*d,*d,*d,*d,*d,*d,*d,*d]
+f: &f [*e,*e,*e,*e,*e,*e,*e,*e,*e]
+g: &g [*f,*f,*f,*f,*f,*f,*f,*f,*f]
+h: &h [*g,*g,*g,*g,*g,*g,*g,*g,*g]
+i: &i [*h,*h,*h,*h,*h,*h,*h,*h,*h]
+name: bomb
+"""
+
+
+def _spec_with(tmp: Path, fixture_fmus, extra: dict | None = None, experiment: str = "") -> Path:
+    import yaml
+
+    doc = {"name": "one", "components": {"a": {"fmu": str(fixture_fmus["osc_mass_a"]),
+                                               **(extra or {})}},
+           "experiment": {"stop": 1.0, "step": 0.001}}
+    text = yaml.safe_dump(doc, sort_keys=False) + experiment
+    path = tmp / "one.yaml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _evil_fmu(src: Path, dst: Path, entry: str) -> Path:
+    """A copy of a real FMU with one more entry, named `entry`."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.infolist():
+            zout.writestr(item, zin.read(item.filename))
+        info = zipfile.ZipInfo("placeholder")
+        info.filename = entry  # (ZipInfo would normalise it away)
+        zout.writestr(info, "escaped")
+    return dst
+
+
+# (name, command line, the line it must print, exit code)
+def _cases(tmp: Path, fx) -> list[tuple[str, list[str], str, int]]:
+    bomb = tmp / "bomb.yaml"
+    bomb.write_text(BOMB, encoding="utf-8")
+    rec = tmp / "self.yaml"
+    rec.write_text("a: &a [1, *a]\n", encoding="utf-8")
+    spec = _spec_with(tmp, fx)
+    (tmp / "inf").mkdir()
+    inf_spec = _spec_with(tmp / "inf", fx)
+    inf_spec.write_text(inf_spec.read_text().replace("stop: 1.0", "stop: .inf"))
+    (tmp / "dotdot").mkdir()
+    dotdot = _spec_with(tmp / "dotdot", fx, {"fmu": str(_evil_fmu(
+        fx["osc_mass_a"], tmp / "dotdot.fmu", "../escaped.txt"))})
+    (tmp / "abs").mkdir()
+    absolute = _spec_with(tmp / "abs", fx, {"fmu": str(_evil_fmu(
+        fx["osc_mass_a"], tmp / "abs.fmu", "/tmp/escaped.txt"))})
+    return [
+        ("alias bomb", ["check", str(bomb)], "its aliases expand to more than", 1),
+        ("recursive alias", ["check", str(rec)], "an alias refers to the node that holds it",
+         1),
+        ("infinite --set", ["check", str(spec), "--set", "a.k=1e999"],
+         "--set 'a.k=1e999': components.a.parameters.k: inf (valid: a finite number)", 1),
+        ("nan --set", ["check", str(spec), "--set", "a.k=.nan"],
+         "components.a.parameters.k: nan (valid: a finite number)", 1),
+        ("infinite stop in a spec", ["check", str(inf_spec)],
+         "experiment.stop: inf (valid: a finite number)", 1),
+        ("--stop-time inf", ["run", str(spec), "--stop-time", "inf"],
+         "argument --stop-time: inf: valid is a finite number above 0", 2),
+        ("--stop-time nan", ["run", str(spec), "--stop-time", "nan"],
+         "argument --stop-time: nan: valid is a finite number above 0", 2),
+        ("--stop-time -1", ["run", str(spec), "--stop-time", "-1"],
+         "argument --stop-time: -1: valid is a finite number above 0", 2),
+        ("--seed -5", ["run", str(spec), "--seed", "-5"],
+         "argument --seed: -5: valid is a whole number >= 0", 2),
+        ("an FMU entry with ..", ["check", str(dotdot)],
+         "entry '../escaped.txt' would be extracted outside its folder", 1),
+        ("an absolute FMU entry", ["check", str(absolute)],
+         "entry '/tmp/escaped.txt' would be extracted outside its folder", 1),
+    ]
+
+
+def test_bad_inputs_get_their_line(fixture_fmus, tmp_path, capsys):
+    for name, argv, line, code in _cases(tmp_path, fixture_fmus):
+        try:
+            rc = main(argv)
+        except SystemExit as exc:  # argparse's usage errors
+            rc = exc.code
+        err = capsys.readouterr().err
+        assert rc == code and line in err, (name, rc, err)
+    assert not (tmp_path.parent / "escaped.txt").exists()
+
+
+def test_an_alias_bomb_is_refused_fast_and_small(tmp_path):
+    path = tmp_path / "bomb.yaml"
+    path.write_text(BOMB, encoding="utf-8")
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    with pytest.raises(YamlError, match="bomb.yaml:6: its aliases expand"):
+        load_yaml(path)
+    seconds = time.perf_counter() - t0
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert seconds < 2.0 and peak < 100e6, (seconds, peak)
+
+
+def test_an_ssp_that_carries_an_unsafe_fmu_is_refused(fixture_fmus, tmp_path, capsys):
+    ssp = tmp_path / "evil.ssp"
+    evil = _evil_fmu(fixture_fmus["osc_mass_a"], tmp_path / "a.fmu", "../../escaped.txt")
+    with zipfile.ZipFile(ssp, "w") as z:
+        z.writestr("SystemStructure.ssd", "<ssd:SystemStructureDescription/>")
+        z.write(evil, "resources/a.fmu")
+    assert main(["import-ssp", str(ssp), str(tmp_path / "out.yaml")]) == 1
+    err = capsys.readouterr().err
+    assert "resources/a.fmu: entry '../../escaped.txt' would be extracted outside" in err
+    assert not (tmp_path / "out_fmus").exists()
+
+
+def test_an_output_that_turns_nan_stops_the_run_by_name(fixture_fmus, tmp_path, capsys):
+    spec = _spec_with(tmp_path, fixture_fmus, {"parameters": {"k": 1e300, "x0": 1e10}})
+    out = tmp_path / "r.csv"
+    assert main(["run", str(spec), "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "component 'a' failed at t = " in err and "its output" in err and "valid: a " \
+        "finite number" in err, err
+    r = read_results(out)
+    assert r.meta["status"] == "failed" and "is nan" in r.meta["error"] or \
+        "is inf" in r.meta["error"]
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_ends_the_run_as_interrupted(tmp_path, sig, code):
+    """A real run stopped by SIGINT (Ctrl-C) or SIGTERM: rc 128 + the signal, one line, the
+    sidecar `interrupted`, everything recorded up to then readable."""
+    out = tmp_path / "r.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "cosim.cli", "run",
+                             str(SPECS / "elevator1.yaml"), "--out", str(out)],
+                            stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while time.time() - t0 < 120 and not (out.is_file() and out.stat().st_size > 100_000):
+        time.sleep(0.05)
+    proc.send_signal(sig)
+    err = proc.communicate(timeout=120)[1]
+    assert proc.returncode == code, err
+    assert "interrupted at t = " in err and signal.Signals(sig).name in err
+    r = read_results(out)
+    assert r.meta["status"] == "interrupted" and r.time[-1] > 0.1
+    assert str(round(r.time[-1], 3)) in err
+
+
+def test_nothing_is_extracted_from_a_refused_fmu(fixture_fmus, tmp_path):
+    from cosim.errors import FmuError
+    from cosim.fmi.unzip import extracted
+
+    bad = _evil_fmu(fixture_fmus["osc_mass_a"], tmp_path / "refused_one.fmu", "../y")
+    with pytest.raises(FmuError, match="entry '../y' would be extracted outside"):
+        extracted(bad, "a hash of its own")
+    assert not list(Path(tempfile.gettempdir()).glob("cosim_refused_one_*"))

@@ -1,0 +1,62 @@
+"""The verdict on candidates made by hand (no simulation): a cause is named only where the
+held-out rides confirm it; confusable twins that the held-out rides cannot tell apart are
+named together, the one with fewer parameters first; a pair must beat its first effect
+alone; a cause that leaves a feature it moves far off is not named."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosim.diagnosis.nominal import Baseline
+from cosim.diagnosis.residual import Residual
+from cosim.diagnosis.result import Candidate
+from cosim.diagnosis.verdict import verdict
+
+CATALOGUE = {"slot": {"confusable": {"supply": "its 2nd harmonic sits near the slots"}},
+             "supply": {}, "tilt": {}}
+
+
+def _base(j0: float = 10.0, floor: float = 1.0, n: int = 100) -> Baseline:
+    """A baseline of n features each sqrt(j0) scatters off (J = j0), floors of 1."""
+    r = Residual([("f", i) for i in range(n)], np.full(n, np.sqrt(j0)), np.ones(n))
+    white = np.ones(n)
+    return Baseline(r, r, white, white, floor, floor, 1.0, 1.0, [])
+
+
+def _cand(effects, fit_j, held_j, sets=None, z=0.0) -> Candidate:
+    sets = sets or {f"{e}.a": 1.0 for e in effects}
+    return Candidate(tuple(effects), sets, {e: 1.0 for e in effects},
+                     {p: 0.1 for p in sets}, fit_gap=1.0, fit_j=fit_j, held_gaps=[1.0],
+                     held_j=held_j, held_z=z)
+
+
+def test_a_cause_the_held_out_rides_confirm_is_named():
+    v = verdict([_cand(["tilt"], 1.5, 1.6)], _base(), [], CATALOGUE)
+    assert v["verdict"] == "tilt" and v["chosen"]["held_shrink"] > 0.9
+
+
+def test_a_fit_the_held_out_rides_do_not_confirm_is_unexplained():
+    v = verdict([_cand(["tilt"], 1.5, 8.0)], _base(), [], CATALOGUE)  # held out: 22 %
+    assert v["verdict"] == "unexplained" and v["causes"] == []
+
+
+def test_confusable_twins_are_named_together_fewer_parameters_first():
+    slot = _cand(["slot"], 1.4, 1.52)
+    supply = _cand(["supply"], 1.3, 1.5, {"supply.a": 1.0, "supply.b": 2.0})
+    v = verdict([supply, slot], _base(), [], CATALOGUE)
+    assert v["verdict"] == "slot or supply" and v["chosen"]["effects"] == ["slot"]
+
+
+def test_a_pair_must_beat_its_first_effect_alone():
+    single, pair = _cand(["tilt"], 2.0, 1.3), _cand(["tilt", "slot"], 1.2, 1.25)
+    assert verdict([pair, single], _base(), [], CATALOGUE)["verdict"] == "tilt"
+    better = _cand(["tilt", "slot"], 1.1, 1.0)
+    assert verdict([better, _cand(["tilt"], 3.0, 4.0)], _base(), [], CATALOGUE)["verdict"] \
+        == "tilt + slot"
+
+
+def test_a_cause_that_leaves_a_feature_it_moves_far_off_is_not_named():
+    v = verdict([_cand(["tilt"], 2.5, 3.5, z=8.0)], _base(), [], CATALOGUE)  # 72 % held out
+    assert v["verdict"] == "unexplained"
+    assert verdict([_cand(["tilt"], 1.2, 1.5, z=8.0)], _base(), [], CATALOGUE)["verdict"] == \
+        "tilt"  # unless it closes 90 % or more

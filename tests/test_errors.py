@@ -33,3 +33,15 @@ def test_user_and_run_errors_are_one_line_and_bugs_keep_their_traceback(monkeypa
     monkeypatch.setattr(cli, "cmd_effects", _failing(KeyError("a bug")))
     with pytest.raises(KeyError):
         cli.main(["effects"])
+
+
+def test_every_option_and_argument_says_what_it_is():
+    import argparse
+
+    missing = []
+    for action in cli.parser()._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                missing += [f"{name} {a.option_strings or a.dest}" for a in sub._actions
+                            if not a.help and not isinstance(a, argparse._HelpAction)]
+    assert not missing, missing

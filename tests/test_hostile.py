@@ -173,3 +173,54 @@ def test_nothing_is_extracted_from_a_refused_fmu(fixture_fmus, tmp_path):
     with pytest.raises(FmuError, match="entry '../y' would be extracted outside"):
         extracted(bad, "a hash of its own")
     assert not list(Path(tempfile.gettempdir()).glob("cosim_refused_one_*"))
+
+
+def test_messages_point_the_right_way(fixture_fmus, tmp_path, capsys):
+    """Each bad file named, with what it is and what would be valid."""
+    import numpy as np
+    import yaml
+
+    from cosim.master.run import simulate
+    from cosim.rides.synthetic import write_recording
+
+    run = simulate(SPECS / "elevator1.yaml", tmp_path / "run.csv", stop_time=2.0)
+    rec = write_recording(run.csv, tmp_path / "rec.csv", rate=200.0, spec=run.plan.spec)
+    lone = tmp_path / "lone.csv"  # a results file without its sidecar
+    lone.write_bytes(run.csv.read_bytes())
+    swapped = tmp_path / "swapped.csv"  # a recording beside a results sidecar
+    swapped.write_bytes(rec.read_bytes())
+    swapped.with_suffix(".yaml").write_bytes(run.sidecar.read_bytes())
+    noise = tmp_path / "noise.csv"
+    noise.write_bytes(np.random.default_rng(1).bytes(4000))
+    no_floors = tmp_path / "no_floors.csv"  # a measured ride whose sidecar names no floors
+    no_floors.write_bytes(rec.read_bytes())
+    side = yaml.safe_load(rec.with_suffix(".yaml").read_text())
+    side["run"] = {"direction": side["run"]["direction"]}
+    no_floors.with_suffix(".yaml").write_text(yaml.safe_dump(side))
+    wrong_way = tmp_path / "wrong_way.yaml"
+    wrong_way.write_text(yaml.safe_dump({
+        "name": "w", "components": {"a": {"fmu": str(fixture_fmus["osc_mass_a"])},
+                                    "b": {"fmu": str(fixture_fmus["osc_mass_a"])}},
+        "connections": ["a.x -> b.v"], "experiment": {"stop": 1.0, "step": 0.001}}))
+    interval = tmp_path / "interval.yaml"
+    interval.write_text("name: i\ncomponents:\n  a:\n    fmu: " + str(fixture_fmus["osc_mass_a"])
+                        + "\n    parameters: {k: 1.0}\n    interval: 0.0015\nexperiment: "
+                        "{stop: 1.0, step: 0.001}\n")
+    out = str(tmp_path / "out")
+    cases = [
+        (["analyze", str(noise), "--out", out, "--no-figures"],
+         f"{noise}: not a text file (byte "),
+        (["analyze", str(lone), "--out", out, "--no-figures"],
+         f"{lone}: a results file of cosim (its header has car.acc_z) without its sidecar "
+         "lone.yaml"),
+        (["analyze", str(swapped), "--out", out, "--no-figures"],
+         f"{swapped}: not a results file of cosim as its sidecar swapped.yaml says"),
+        (["gap", "--spec", str(SPECS / "elevator1.yaml"), "--measured", str(no_floors),
+          "--out", out], f"{no_floors}: the recording's sidecar gives no run.from_floor"),
+        (["check", str(wrong_way)], "the destination is an output (valid: an input)"),
+        (["check", str(interval)], f"{interval}:6: components.a.interval: 0.0015 s is not"),
+    ]
+    for argv, line in cases:
+        assert main(argv) == 1, argv
+        err = capsys.readouterr().err
+        assert line in err, (argv, err)

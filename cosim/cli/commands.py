@@ -265,7 +265,8 @@ def cmd_diagnose(args: argparse.Namespace) -> int:
 
     result = run_diagnose(Path(args.spec), [Path(m) for m in args.measured],
                           [Path(h) for h in args.holdout], Path(args.out), parse_sets(args.set),
-                          args.workers, args.exclude, figures=not args.no_figures)
+                          args.workers, args.exclude, figures=not args.no_figures,
+                          keep_runs=args.keep_runs)
     print(result.summary)
     print(f"wrote {Path(args.out) / 'diagnosis.json'} and report.html")
     return 0

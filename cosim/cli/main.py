@@ -54,6 +54,36 @@ def _count(text: str) -> int:
     return value
 
 
+# help for the options and arguments the commands share; (command, dest) where one differs
+HELP = {
+    "spec": "a system spec (YAML)",
+    "set": "override a value: component.parameter=value or constants.name=value (repeatable)",
+    "out": "the output folder (made if missing)",
+    "no_figures": "no figures (then matplotlib is not needed)",
+    "no_progress": "no progress line",
+    "workers": "simulations run in parallel (processes)",
+    "scheduler": "a running Dask scheduler's address (default: a local cluster)",
+    "build_dir": "where the FMUs go (default: $COSIM_BUILD_DIR, a checkout's build/, or "
+                 "~/.cache/elevator-cosim/build)",
+    "sources": "FMU sources (.py); default: the ones cosim ships",
+    "target": "an FMU (.fmu) or a spec",
+    "inputs": "one ride, or two to compare: a results CSV or a measured recording",
+    "study": "a study file (YAML)",
+    "ssp": "an SSP 1.0 package (.ssp)",
+    ("graph", "out"): "the drawing: FILE.png or FILE.dot",
+}
+
+
+def _help_for_all(p: argparse.ArgumentParser) -> None:
+    """Every option and argument says what it is (`HELP` where a command gives none)."""
+    for action in p._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                for a in sub._actions:
+                    if a.help is None and not isinstance(a, argparse._HelpAction):
+                        a.help = HELP.get((name, a.dest), HELP.get(a.dest))
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description=__doc__)
     p.add_argument("--debug", action="store_true",
@@ -164,6 +194,8 @@ def parser() -> argparse.ArgumentParser:
     dg.add_argument("--exclude", action="append", default=[], metavar="EFFECT",
                     help="leave an effect of the catalogue out")
     dg.add_argument("--no-figures", action="store_true")
+    dg.add_argument("--keep-runs", action="store_true",
+                    help="also write every simulated ride to DIR/runs/ (CSV and sidecar)")
     dg.set_defaults(fn=cmd_diagnose)
     gb = sub.add_parser("gap-benchmark", help="the diagnosis scored on recordings of a truth "
                                               "model whose effects are withheld")
@@ -187,6 +219,7 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("spec")
     g.add_argument("--out", required=True)
     g.set_defaults(fn=cmd_graph)
+    _help_for_all(p)
     return p
 
 

@@ -21,7 +21,7 @@ from scipy.signal import welch
 
 from cosim.diagnosis.residual import Residual, residual
 from cosim.diagnosis.thresholds import Thresholds
-from cosim.errors import CosimError, DiagnoseError, Interrupted
+from cosim.errors import CosimError, DiagnoseError, GapError, Interrupted
 from cosim.gap.metric import Gap, gap
 from cosim.gap.reproduce import align, reproduction, shift
 from cosim.rides.analysis import AXES, kinematics
@@ -46,7 +46,10 @@ def load_recordings(spec: Path, paths: list[Path], sets: dict[str, object], pref
     recs = []
     for i, path in enumerate(paths):
         ride = read_ride(path)
-        overrides, warnings, stop = reproduction(spec, ride, sets)
+        try:
+            overrides, warnings, stop = reproduction(spec, ride, sets)
+        except GapError as exc:
+            raise GapError(f"{path}: {exc}") from None
         recs.append(Recording(f"{prefix}{i + 1}:{Path(path).stem}", Path(path), ride,
                               overrides, round(stop, 3), None, ride.warnings + warnings))
     return recs

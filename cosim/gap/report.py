@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 from scipy.signal import welch
 
+from cosim.errors import GapError
 from cosim.gap.metric import Gap, gap
 from cosim.gap.reproduce import align, reproduction, shift
 from cosim.gap.shaft import along_shaft, line_differences
@@ -105,7 +106,10 @@ def _report_html(out: Path, result: dict, measured: Ride, simulated: Ride, g: Ga
 def run_gap(spec_path: Path, measured_path: Path, out: Path,
             sets: Mapping[str, object] | None = None, figures: bool = True) -> dict:
     measured = read_ride(measured_path)
-    overrides, warnings, stop = reproduction(spec_path, measured, sets or {})
+    try:
+        overrides, warnings, stop = reproduction(spec_path, measured, sets or {})
+    except GapError as exc:
+        raise GapError(f"{measured_path}: {exc}") from None
     out.mkdir(parents=True, exist_ok=True)
     seed = int(load_spec(spec_path).experiment.seed)
     sims = []

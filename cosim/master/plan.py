@@ -75,6 +75,10 @@ class Plan:
         return [link for link in self.links if link.dst == comp]
 
 
+def _a(word: str) -> str:
+    return f"{'an' if word[:1] in 'aeiou' else 'a'} {word}"
+
+
 def _ticks(value: float, step: float) -> int | None:
     n = value / step
     k = round(n)
@@ -109,7 +113,8 @@ def build_plan(spec: SystemSpec) -> Plan:
         interval = comp.interval or exp.step
         d = _ticks(interval, exp.step)
         if d is None:
-            problems.append(f"{comp.where}: components.{comp.name}.interval: {interval:g} s is "
+            problems.append(f"{comp.interval_where}: components.{comp.name}.interval: "
+                            f"{interval:g} s is "
                             f"not a positive whole multiple of the base step {exp.step:g} s")
             d = 1
         decimation[comp.name] = d
@@ -188,12 +193,12 @@ def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> 
         if src is None or dst is None:
             continue
         if src.causality not in ("output", "parameter", "calculatedParameter"):
-            problems.append(f"{conn.where}: connection {conn}: the source is a {src.causality} "
-                            "(valid: an output or a parameter)")
+            problems.append(f"{conn.where}: connection {conn}: the source is "
+                            f"{_a(src.causality)} (valid: an output or a parameter)")
             continue
         if dst.causality != "input":
-            problems.append(f"{conn.where}: connection {conn}: the destination is a "
-                            f"{dst.causality} (valid: an input)")
+            problems.append(f"{conn.where}: connection {conn}: the destination is "
+                            f"{_a(dst.causality)} (valid: an input)")
             continue
         key = (conn.dst[0], dst.name)
         if key in seen:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.errors import RecordingError
 from cosim.spec.yamlsrc import safe_load
 
 
@@ -28,7 +29,11 @@ def read_results(path: str | Path) -> Results:
     """Read a results CSV and its sidecar; a file cut short by a crash reads up to its last
     complete row. Empty fields (a column not sampled at that row) read as NaN."""
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise RecordingError(f"{path}: not a text file (byte {exc.start} is not UTF-8): a "
+                             "results file is a CSV") from None
     head, _, body = text.partition("\n")
     header = head.strip().split(",")
     body = body[:body.rfind("\n") + 1]  # a partial last line from a run killed mid-write
@@ -36,7 +41,14 @@ def read_results(path: str | Path) -> Results:
         for _ in range(2):  # twice: ",,," holds two empty fields
             body = body.replace(",,", ",nan,")
         body = body.replace(",\n", ",nan\n")
-        data = np.loadtxt(io.StringIO(body), delimiter=",", ndmin=2, dtype=float)
+        try:
+            data = np.loadtxt(io.StringIO(body), delimiter=",", ndmin=2, dtype=float)
+        except ValueError as exc:
+            raise RecordingError(
+                f"{path}: not a results file of cosim as its sidecar "
+                f"{path.with_suffix('.yaml').name} says (its rows are not numbers under one "
+                f"header line: {exc}); a measured recording's sidecar has run:, sensor: and "
+                "columns:, not format: cosim-results") from None
     else:
         data = np.empty((0, len(header)))
     data = data.reshape(-1, len(header))

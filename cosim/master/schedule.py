@@ -41,7 +41,8 @@ def plan_schedule(spec, infos: dict[str, FmuInfo], connected: dict[str, set[str]
             continue
         if var.causality not in ("input", "parameter") or var.name in connected.get(
                 comp_name, set()):
-            problems.append(f"{where}: {item.target}: a {var.causality}"
+            article = "an" if var.causality[:1] in "aeiou" else "a"
+            problems.append(f"{where}: {item.target}: {article} {var.causality}"
                             f"{' that a connection sets' if var.causality == 'input' else ''}"
                             " cannot be scheduled (valid: an unconnected input or a parameter)")
             continue

@@ -74,22 +74,27 @@ def _read_sidecar(path: Path) -> dict | None:
 def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
     """Header and float rows of a CSV; '#' lines skipped; empty cells and 'nan' are NaN."""
     header, rows = None, []
-    with open(path, encoding="utf-8-sig") as f:
-        for n, line in enumerate(f, 1):
-            text = line.strip()
-            if not text or text.startswith("#"):
-                continue
-            cells = [c.strip().strip('"') for c in text.split(",")]
-            if header is None:
-                header = cells
-                continue
-            if len(cells) != len(header):
-                raise RecordingError(f"{path}:{n}: {len(cells)} cells, the header has "
-                                     f"{len(header)}")
-            try:
-                rows.append([float(c) if c and c.lower() != "nan" else np.nan for c in cells])
-            except ValueError:
-                raise RecordingError(f"{path}:{n}: a cell is not a number") from None
+    try:
+        with open(path, encoding="utf-8-sig") as f:
+            lines = f.readlines()
+    except UnicodeDecodeError as exc:
+        raise RecordingError(f"{path}: not a text file (byte {exc.start} is not UTF-8): a "
+                             "recording is a CSV of numbers with a header line") from None
+    for n, line in enumerate(lines, 1):
+        text = line.strip()
+        if not text or text.startswith("#"):
+            continue
+        cells = [c.strip().strip('"') for c in text.split(",")]
+        if header is None:
+            header = cells
+            continue
+        if len(cells) != len(header):
+            raise RecordingError(f"{path}:{n}: {len(cells)} cells, the header has "
+                                 f"{len(header)}")
+        try:
+            rows.append([float(c) if c and c.lower() != "nan" else np.nan for c in cells])
+        except ValueError:
+            raise RecordingError(f"{path}:{n}: a cell is not a number") from None
     if header is None:
         raise RecordingError(f"{path}: empty file (no header line)")
     if not rows:
@@ -203,6 +208,10 @@ def _finish(t, data, direction, gravity, source, meta, warnings, where) -> Ride:
 def _read_measured(path: Path, side: dict) -> Ride:
     where = str(path)
     header, rows = _read_csv(path)
+    if not side and "car.acc_z" in header:
+        raise RecordingError(f"{path}: a results file of cosim (its header has car.acc_z) "
+                             f"without its sidecar {path.with_suffix('.yaml').name}: keep the "
+                             "sidecar beside it (or give a measured recording's sidecar)")
     side = dict(side)
     warnings: list[str] = []
     if not side.get("columns"):

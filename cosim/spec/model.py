@@ -29,6 +29,7 @@ class ComponentSpec:
     # spec name -> how the spec reads the FMU's number: {"unit", "factor", "offset"}
     scales: dict[str, dict[str, Any]] = field(default_factory=dict)
     isolate: bool = False
+    interval_where: str = "?"  # where `interval:` is written (file:line)
 
     def fmu_name(self, name: str) -> str:
         return self.variables.get(name, name)

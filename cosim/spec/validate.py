@@ -143,7 +143,8 @@ def _component(name: str, node: Any, where: str, problems: list[str]) -> Compone
                 continue
             deps[str(out)] = [str(i) for i in ins]
     return ComponentSpec(name, fmu.resolve(), params, interval, variables, deps, where,
-                         param_where, scales, bool(isolate))
+                         param_where, scales, bool(isolate),
+                         node.where("interval") if "interval" in node else where)
 
 
 def _variables(node: LDict, prefix: str, problems: list[str]

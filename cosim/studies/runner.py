@@ -43,7 +43,7 @@ def measures_of(ride, wanted: list[str]) -> dict[str, float]:
     kinematics, band RMS per axis at constant speed (mg), and statics: the lateral means at
     standstill before the ride (mg: a tilt) and the motor torque's mean and its spread at
     constant speed (N.m), where recorded."""
-    from cosim.rides.analysis import AXES, kinematics, vibration
+    from cosim.rides.analysis import AXES, PHASES, kinematics, vibration
     from cosim.rides.signal import G_MG
 
     kin = kinematics(ride)
@@ -52,9 +52,10 @@ def measures_of(ride, wanted: list[str]) -> dict[str, float]:
         out.update({f"kin_{k}": float(v) for k, v in kin["figures"].items()})
     if "p2p" in wanted:
         vib = vibration(ride, kin["phases"], kin["position"])["thesis"]
-        for axis in AXES:
-            for phase, m in vib[axis].items():
-                out[f"p2p_{axis}_{phase}_mg"] = m["max_p2p_mg"]
+        for axis in AXES:  # every phase's column, NaN where a ride lacks the phase: a
+            for phase in PHASES:  # study's columns follow from its spec, not from its rides
+                m = vib[axis].get(phase)
+                out[f"p2p_{axis}_{phase}_mg"] = m["max_p2p_mg"] if m else float("nan")
     if "statics" in wanted:
         a, b = kin["phases"]["standstill_before"]
         still = (ride.t >= a) & (ride.t <= max(b - 0.2, a + 0.1))
@@ -69,13 +70,15 @@ def measures_of(ride, wanted: list[str]) -> dict[str, float]:
         a, b = kin["phases"].get("constant_speed", (ride.t[0], ride.t[-1]))
         w = (ride.t >= a) & (ride.t <= b)
         for axis in AXES:
-            if w.sum() < 256:
-                continue
-            f, p = welch(ride[axis][w], fs=ride.fs, nperseg=min(2048, int(w.sum())))
+            f, p = welch(ride[axis][w], fs=ride.fs, nperseg=min(2048, int(w.sum()))) \
+                if w.sum() >= 256 else (None, None)
             for lo, hi in BANDS:
+                key = f"band_{axis}_{lo:g}_{hi:g}Hz_rms_mg"
+                if f is None:
+                    out[key] = float("nan")  # too short a constant speed: the column stays
+                    continue
                 sel = (f >= lo) & (f < hi)
-                out[f"band_{axis}_{lo:g}_{hi:g}Hz_rms_mg"] = float(
-                    np.sqrt(np.sum(p[sel]) * (f[1] - f[0])) / G_MG)
+                out[key] = float(np.sqrt(np.sum(p[sel]) * (f[1] - f[0])) / G_MG)
     return out
 
 

@@ -179,3 +179,17 @@ def test_a_variant_whose_fmu_crashes_fails_alone(tmp_path):
     assert m["ok"] == 1 and m["failed"] == ["C__dies__down__s1"]
     rec = json.loads((tmp_path / "out" / "variants" / "C__dies__down__s1.json").read_text())
     assert rec["error"] == "the variant's process died (signal 11)"
+
+
+def test_a_scheduler_without_workers_is_named_not_waited_on_forever(tmp_path):
+    from distributed import LocalCluster
+
+    from cosim.errors import RunError
+
+    path = _study(tmp_path, "lonely", {"default": [SHORT]})
+    with LocalCluster(n_workers=0, dashboard_address=None) as cluster:
+        t0 = time.perf_counter()
+        with pytest.raises(RunError, match=r"no worker joined in 3 s \(start one: dask worker "):
+            run_study(path, tmp_path / "out", scheduler=cluster.scheduler_address,
+                      progress=False, log=lambda _: None, worker_wait=3.0)
+        assert time.perf_counter() - t0 < 30

@@ -7,6 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from cosim.errors import UserError
 from cosim.fmi.build import build, build_all
 from cosim.fmi.description import load_fmu_info, resolve
 from cosim.master.plan import Plan
@@ -210,11 +211,29 @@ def cmd_thesis_check(args: argparse.Namespace) -> int:
     return 0
 
 
+def _security(args: argparse.Namespace):
+    """TLS for a scheduler of one's own (`distributed.security.Security`), or None."""
+    files = (args.tls_ca_file, args.tls_cert, args.tls_key)
+    if not any(files):
+        return None
+    if not all(files):
+        raise UserError("--tls-ca-file, --tls-cert and --tls-key go together (valid: all "
+                        "three PEM files, or none)")
+    missing = [f for f in files if not Path(f).is_file()]
+    if missing:
+        raise UserError(f"{missing[0]}: no such file (a PEM file for TLS)")
+    from distributed.security import Security
+
+    return Security(tls_ca_file=args.tls_ca_file, tls_client_cert=args.tls_cert,
+                    tls_client_key=args.tls_key, require_encryption=True)
+
+
 def cmd_study(args: argparse.Namespace) -> int:
     from cosim.studies.runner import run_study
 
     m = run_study(args.study, Path(args.out), args.workers, args.scheduler,
-                  progress=not args.no_progress, figures=not args.no_figures)
+                  progress=not args.no_progress, figures=not args.no_figures,
+                  security=_security(args), worker_wait=args.worker_wait)
     print(f"{m['study']}: {m['ok']} of {m['variants']} variants ok, {len(m['failed'])} "
           f"failed; this run {m['ran_now']} in {m['last_run_wall_s']:.1f} s")
     for vid in m["failed"][:10]:
@@ -228,7 +247,8 @@ def cmd_dataset(args: argparse.Namespace) -> int:
     from cosim.studies.runner import run_study
 
     m = run_study(args.study, Path(args.out), args.workers, args.scheduler,
-                  progress=not args.no_progress, figures=False)
+                  progress=not args.no_progress, figures=False, security=_security(args),
+                  worker_wait=args.worker_wait)
     print(f"{m['study']}: {m['ok']} of {m['variants']} labelled runs ok, "
           f"{len(m['failed'])} failed")
     r = classify(Path(args.out))

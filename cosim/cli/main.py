@@ -84,6 +84,16 @@ def _help_for_all(p: argparse.ArgumentParser) -> None:
                         a.help = HELP.get((name, a.dest), HELP.get(a.dest))
 
 
+def _scheduler_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--tls-ca-file", default=None, metavar="PEM",
+                   help="with --scheduler tls://...: the CA that signed the scheduler's and "
+                        "workers' certificates")
+    p.add_argument("--tls-cert", default=None, metavar="PEM", help="this client's certificate")
+    p.add_argument("--tls-key", default=None, metavar="PEM", help="this client's private key")
+    p.add_argument("--worker-wait", type=_positive_time, default=60.0, metavar="S",
+                   help="seconds to wait for a worker to join --scheduler (default 60)")
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description=__doc__)
     p.add_argument("--debug", action="store_true",
@@ -155,6 +165,7 @@ def parser() -> argparse.ArgumentParser:
                     help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
     st.add_argument("--no-progress", action="store_true")
     st.add_argument("--no-figures", action="store_true")
+    _scheduler_options(st)
     st.set_defaults(fn=cmd_study)
     ds = sub.add_parser("dataset", help="run a labelled fault dataset and score a baseline "
                                          "classifier on held-out seed groups")
@@ -163,6 +174,7 @@ def parser() -> argparse.ArgumentParser:
     ds.add_argument("--workers", type=_count, default=None)
     ds.add_argument("--scheduler", default=None, metavar="ADDRESS")
     ds.add_argument("--no-progress", action="store_true")
+    _scheduler_options(ds)
     ds.set_defaults(fn=cmd_dataset)
     es = sub.add_parser("export-ssp", help="a spec as an SSP 1.0 package (.ssp) for other "
                                            "tools (libcosim, OMSimulator)")

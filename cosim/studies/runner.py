@@ -27,7 +27,7 @@ import numpy as np
 from scipy.signal import welch
 
 from cosim import __version__
-from cosim.errors import UserError
+from cosim.errors import RunError, UserError
 from cosim.files import atomic, write_atomic
 from cosim.studies.spec import Study, Variant, load_study
 
@@ -225,14 +225,30 @@ class Progress:
         self.stream.flush()
 
 
-def _client(workers: int | None, scheduler: str | None):
+WORKER_WAIT_S = 60.0  # how long a study waits for a worker to join a scheduler of its own
+
+
+def _client(workers: int | None, scheduler: str | None, security=None,
+            wait: float = WORKER_WAIT_S):
+    """A Dask client: on `scheduler` (with `security`: TLS, a
+    `distributed.security.Security`) once a worker is there, or on a local cluster."""
     try:
         from distributed import Client, LocalCluster
     except ImportError:
         raise UserError("studies run on Dask: pip install 'elevator-cosim[studies]'") from None
 
     if scheduler:
-        return Client(scheduler), None
+        try:
+            client = Client(scheduler, security=security, timeout=wait)
+        except (OSError, TimeoutError) as exc:
+            raise RunError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+        try:
+            client.wait_for_workers(1, timeout=wait)
+        except TimeoutError:
+            client.close()
+            raise RunError(f"--scheduler {scheduler}: no worker joined in {wait:g} s (start one:"
+                           f" dask worker {scheduler} --nthreads 1)") from None
+        return client, None
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                            processes=True, dashboard_address=None)
     return Client(cluster), cluster
@@ -248,8 +264,11 @@ def _prebuild(study: Study) -> dict[str, dict[str, str]]:
 
 def run_study(path: str | Path, out: str | Path, workers: int | None = None,
               scheduler: str | None = None, progress: bool = True,
-              log: Callable[[str], None] = print, figures: bool = True) -> dict:
-    """Run (or resume) a study; returns the summary written to DIR/manifest.json."""
+              log: Callable[[str], None] = print, figures: bool = True, security=None,
+              worker_wait: float = WORKER_WAIT_S) -> dict:
+    """Run (or resume) a study; returns the summary written to DIR/manifest.json.
+    `scheduler`: a running Dask scheduler (TLS: `security`, a
+    `distributed.security.Security`), given `worker_wait` s for a worker to join."""
     study = load_study(path)
     out = Path(out)
     (out / "variants").mkdir(parents=True, exist_ok=True)
@@ -262,7 +281,8 @@ def run_study(path: str | Path, out: str | Path, workers: int | None = None,
     fmus = _prebuild(study)
     t0 = time.perf_counter()
     if todo:
-        _dispatch(study, todo, out, workers, scheduler, progress, len(variants) - len(todo))
+        _dispatch(study, todo, out, workers, (scheduler, security, worker_wait), progress,
+                  len(variants) - len(todo))
     wall = time.perf_counter() - t0
     table = collect(out, variants)
     manifest = {"study": study.name, "file": str(study.file),
@@ -279,11 +299,11 @@ def run_study(path: str | Path, out: str | Path, workers: int | None = None,
     return manifest
 
 
-def _dispatch(study: Study, todo: list[Variant], out: Path, workers, scheduler, progress,
+def _dispatch(study: Study, todo: list[Variant], out: Path, workers, where: tuple, progress,
               skipped: int) -> None:
     from distributed import as_completed
 
-    client, cluster = _client(workers, scheduler)
+    client, cluster = _client(workers, *where)
     try:
         futures = [client.submit(run_variant, asdict(v), str(study.bases[v.base]), str(out),
                                  study.measures, study.keep_series, key=f"variant-{v.id}",

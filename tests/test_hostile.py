@@ -224,3 +224,23 @@ def test_messages_point_the_right_way(fixture_fmus, tmp_path, capsys):
         assert main(argv) == 1, argv
         err = capsys.readouterr().err
         assert line in err, (argv, err)
+
+
+def test_figures_do_not_follow_the_noise_seed():
+    """Elevator 1's ride time and phases with two noise seeds: within 10 ms (the car's
+    bounce on its ropes after the stop once moved the end by 2.7 s); a study's columns are
+    the same for both rides (fixed by its spec, NaN where a ride lacks a phase)."""
+    from cosim.master.run import simulate_in_memory
+    from cosim.rides.analysis import kinematics
+    from cosim.rides.recording import ride_of
+    from cosim.studies.runner import measures_of
+
+    rides = [ride_of(simulate_in_memory(SPECS / "elevator1.yaml", seed=s)[0]) for s in (1, 7)]
+    kins = [kinematics(r) for r in rides]
+    (a, b) = (k["figures"]["ride_time_s"] for k in kins)
+    assert abs(a - b) < 0.01, (a, b)
+    for phase, (t0, t1) in kins[0]["phases"].items():
+        u0, u1 = kins[1]["phases"][phase]
+        assert abs(t0 - u0) < 0.01 and abs(t1 - u1) < 0.01, (phase, (t0, t1), (u0, u1))
+    cols = [set(measures_of(r, ["p2p", "kinematics", "bands", "statics"])) for r in rides]
+    assert cols[0] == cols[1] and "p2p_acc_z_levelling_mg" in cols[0]

@@ -52,6 +52,8 @@ def _segments(mask: np.ndarray, t: np.ndarray, bridge: float) -> list[tuple[int,
     return [(a, b) for a, b in out]
 
 
+MOVING_HZ = 2.0  # Hz: the car is moving while its velocity below this ...
+MOVING_M_S = 0.002  # ... exceeds this (m/s; or 0.2 % of the top speed, where more)
 REGION_HZ = 0.5  # Hz: the acceleration and deceleration stretches are found below this
 PULSE_HZ = 2.0  # Hz: ... and their jerk phases (a torque ripple near standstill at 4-8 Hz,
 # 0.3 m/s2, splits the jerk's half-height run at 10 Hz: the phase's end jumped by 0.15 s
@@ -120,7 +122,12 @@ def kinematics(ride: Ride) -> dict:
         v[i1:] = 0.0
         source = "integrated (bias at standstill, zero velocity at both ends)"
     vmax = float(np.max(np.abs(v)))
-    moving = np.flatnonzero(np.abs(v) > max(0.002, 0.002 * vmax))
+    # moving: the velocity below MOVING_HZ beyond MOVING_M_S (or 0.2 % of the top speed).
+    # Unfiltered, the car's bounce on its ropes after the stop (0.1 mm at 5 Hz is 3 mm/s)
+    # crossed 2 mm/s at random: Elevator 1's ride ended at 21.80 s with one noise seed and
+    # at 24.47 s with another; below 2 Hz it ends at 21.81 s with every seed
+    slow_v = lowpass(v, fs, min(MOVING_HZ, 0.45 * fs), order=2) if len(v) > 64 else v
+    moving = np.flatnonzero(np.abs(slow_v) > max(MOVING_M_S, 0.002 * vmax))
     t_start = float(t[moving[0]]) if moving.size else start
     t_stop = float(t[moving[-1]]) if moving.size else end_motion
     if ride.has("position"):

@@ -244,3 +244,78 @@ def test_figures_do_not_follow_the_noise_seed():
         assert abs(t0 - u0) < 0.01 and abs(t1 - u1) < 0.01, (phase, (t0, t1), (u0, u1))
     cols = [set(measures_of(r, ["p2p", "kinematics", "bands", "statics"])) for r in rides]
     assert cols[0] == cols[1] and "p2p_acc_z_levelling_mg" in cols[0]
+
+
+def test_a_crash_outside_isolation_is_named_and_cleaned_up(tmp_path):
+    """An FMU that segfaults in a run it was not isolated from: `cosim run` (its run in a
+    watched child) names the component and the time, the sidecar says failed, the rows are
+    kept, and no extracted folder is left behind."""
+    import re
+
+    import yaml
+
+    spec = tmp_path / "crash.yaml"
+    spec.write_text(yaml.safe_dump({
+        "extends": str(SPECS / "elevator1.yaml"), "name": "crash",
+        "components": {"probe": {"fmu": str(SPECS.parent / "tests" / "c" / "crash_fmu"),
+                                 "parameters": {"crash_time": 1.0, "mode": 0}}},
+        "connections": {"add": ["car.position -> probe.u"]}, "experiment": {"stop": 2.0}}))
+    def ours():
+        return {p.name for p in Path(tempfile.gettempdir()).glob("cosim_*")
+                if re.match(r"cosim_.+_\d+_", p.name)}
+    before = ours()
+    out = tmp_path / "run" / "r.csv"
+    proc = subprocess.run([sys.executable, "-m", "cosim.cli", "run", str(spec), "--out",
+                           str(out)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    assert "the run's process died (SIGSEGV) in component 'probe' at t = 0.999 s" in \
+        proc.stderr
+    r = read_results(out)
+    assert r.meta["status"] == "failed" and "SIGSEGV" in r.meta["error"]
+    assert 0.3 < r.time[-1] <= 0.999  # up to the last flush (every 0.2 s of wall time)
+    assert ours() <= before
+
+
+def test_a_full_disk_names_the_file_and_the_sidecar_still_says_failed(fixture_fmus, tmp_path,
+                                                                      monkeypatch):
+    """The results file cannot be written (ENOSPC) and neither can a new sidecar: the error
+    names the file, and the sidecar's status line, rewritten in place, says failed."""
+    import errno
+
+    import cosim.master.observer as observer
+    from cosim.errors import RunError
+    from cosim.master.run import simulate
+
+    spec = _spec_with(tmp_path, fixture_fmus, experiment="")
+    real_init, real_write, full = observer.CsvRecorder.__init__, observer.write_atomic, []
+
+    class Full:  # a results file on a disk that fills after its first block
+        def __init__(self, f):
+            self.f = f
+
+        def write(self, text):
+            if full:
+                raise OSError(errno.ENOSPC, "No space left on device")
+            full.append(1)
+            return self.f.write(text)
+
+        def flush(self):
+            return self.f.flush()
+
+        def close(self):
+            return self.f.close()
+
+    def init(self, *args):
+        real_init(self, *args)
+        self.file = Full(self.file)
+
+    def no_room(path, text):
+        if full:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real_write(path, text)
+    monkeypatch.setattr(observer.CsvRecorder, "__init__", init)
+    monkeypatch.setattr(observer, "write_atomic", no_room)
+    out = tmp_path / "r.csv"
+    with pytest.raises(RunError, match=f"{out}: cannot write the results \\(No space left"):
+        simulate(spec, out, stop_time=1.0)
+    assert read_results(out).meta["status"] == "failed"

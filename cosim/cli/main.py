@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import traceback
 import zipfile
@@ -235,12 +236,21 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, watch: bool = False) -> int:
     """Run one command. A user error (bad spec, file, recording, option: `UserError`), a
     run that failed (`RunError`), a file the system refused (OSError) or a broken archive
     print one clear line and return 1 (`--debug`: with the traceback); anything else is a
-    bug and raises, traceback and all."""
+    bug and raises, traceback and all. `watch`: `cosim run` runs in a child this process
+    watches (`cosim.cli.watch`), where the OS can fork."""
     args = parser().parse_args(argv)
+    if watch and args.fn is cmd_run and hasattr(os, "fork"):
+        from cosim.cli.watch import watched
+
+        return watched(lambda: _command(args))
+    return _command(args)
+
+
+def _command(args: argparse.Namespace) -> int:
     try:
         return args.fn(args)
     except (SpecError, CheckError) as exc:
@@ -273,11 +283,9 @@ def run_and_exit() -> None:
     about one process in five with glibc's "corrupted double-linked list" (in libgfortran's
     exit handler, after everything was written). Results are on disk and closed by then;
     the extracted FMU folders are removed first."""
-    import os
-
     from cosim.fmi.unzip import clear
 
-    code = main()
+    code = main(watch=True)
     clear()
     sys.stdout.flush()
     sys.stderr.flush()

@@ -10,6 +10,7 @@ such stale modules before the FMU is instantiated.
 from __future__ import annotations
 
 import atexit
+import os
 import shutil
 import sys
 import tempfile
@@ -43,10 +44,18 @@ def extracted(fmu: Path, sha256: str) -> Path:
         if bad is not None:
             raise FmuError(f"{fmu}: entry {bad!r} would be extracted outside its folder "
                            "(absolute or with '..'): refused, nothing extracted")
-        folder = Path(tempfile.mkdtemp(prefix=f"cosim_{fmu.stem}_"))
+        # the process in the name: a watcher removes what a crashed run left (`sweep`)
+        folder = Path(tempfile.mkdtemp(prefix=f"cosim_{fmu.stem}_{os.getpid()}_"))
         fmpy.extract(str(fmu), str(folder))
         _FOLDERS[sha256] = folder
     return folder
+
+
+def sweep(pid: int) -> None:
+    """Remove the extracted folders of process `pid` (one that died without its exit
+    handlers: a crash, a kill)."""
+    for folder in Path(tempfile.gettempdir()).glob(f"cosim_*_{pid}_*"):
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def clear() -> None:

@@ -18,6 +18,8 @@ from fmpy.fmi2 import FMU2Slave
 from cosim.errors import SimulationError
 from cosim.fmi.adapter import STATUS, callbacks_for, raw_functions
 from cosim.fmi.unzip import extracted, prepare_python_host
+from cosim.master import beacon
+from cosim.master.beacon import stepping
 from cosim.master.plan import Plan
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
@@ -36,6 +38,7 @@ class Simulator:
         comp = plan.spec.components[name]
         self.name, self.info, self.log = name, info, deque(maxlen=50)
         self._out_offset = out_offset
+        self.index, self._page = list(plan.infos).index(name), beacon.CURRENT
         self.unzip = extracted(info.path, info.sha256)
         args = dict(guid=info.md.guid, unzipDirectory=str(self.unzip),
                     modelIdentifier=info.md.coSimulation.modelIdentifier, instanceName=name)
@@ -120,6 +123,8 @@ class Simulator:
             self.call(time, f"setting parameters {sorted(values)}", setters[vtype], vrs, vals)
 
     def step(self, t: float, h: float) -> None:
+        if self._page is not None:  # a watched run: where it is, in case it dies here
+            stepping(self._page, self.index, t)
         status = self._do_step(self.component, t, h, 1)
         if status > 1:
             self.worst = max(self.worst, status)

@@ -22,7 +22,7 @@ from typing import Protocol
 import numpy as np
 import yaml
 
-from cosim.errors import UserError
+from cosim.errors import RunError, UserError
 from cosim.files import write_atomic
 from cosim.master.execution import Execution
 from cosim.master.plan import Plan
@@ -30,6 +30,7 @@ from cosim.master.results import Results
 
 BLOCK_ROWS = 4096
 FORMAT = "cosim-results/1"
+_STATUS_WIDTH = 12  # "interrupted", the longest status, and a space
 
 
 def sidecar_path(csv_path: Path) -> Path:
@@ -203,20 +204,40 @@ class CsvRecorder(_Sampler):
                 for i in cols:
                     cells[i] = repr(r[i])
                 lines.append(",".join(cells))
-        self.file.write("\n".join(lines).replace("nan", "") + "\n")
-        self.file.flush()
+        try:
+            self.file.write("\n".join(lines).replace("nan", "") + "\n")
+            self.file.flush()
+        except OSError as exc:  # a full disk, a removed folder: the file named
+            raise RunError(f"{self.path}: cannot write the results ({exc.strerror or exc}); "
+                           "the rows before are kept") from None
 
     def finished(self, status: str, **extra: object) -> None:
-        self.flush()
-        self.file.close()
+        failure = None
+        try:
+            self.flush()
+        except RunError as exc:
+            failure, status, extra = exc, "failed", {**extra, "error": str(exc)}
+        try:
+            self.file.close()
+        except OSError:
+            pass
         self.meta.update(extra)
-        self._write_sidecar(status)
+        try:
+            self._write_sidecar(status)
+        except OSError:  # no room for a new sidecar: its status line, rewritten in place
+            with open(sidecar_path(self.path), "r+b") as f:
+                f.seek(len(f"format: {FORMAT}\nstatus: "))
+                f.write(status.encode().ljust(_STATUS_WIDTH))
+        if failure is not None:
+            raise failure
 
     close = finished
 
     def _write_sidecar(self, status: str) -> None:
-        meta = {"format": FORMAT, "status": status, **self.meta}
-        write_atomic(sidecar_path(self.path), yaml.safe_dump(meta, sort_keys=False))
+        """`format` and `status` first, the status padded, so that it can be rewritten in
+        place where a new file cannot be written (a full disk)."""
+        head = f"format: {FORMAT}\nstatus: {status.ljust(_STATUS_WIDTH)}\n"
+        write_atomic(sidecar_path(self.path), head + yaml.safe_dump(self.meta, sort_keys=False))
 
 
 class MemoryRecorder(_Sampler):

@@ -15,6 +15,7 @@ import numpy as np
 
 from cosim import __version__
 from cosim.errors import Interrupted, SpecError
+from cosim.master import beacon
 from cosim.master.algorithm import LoopError, Master
 from cosim.master.execution import Execution, SimulationError
 from cosim.master.observer import CsvRecorder, MemoryRecorder, Observer, check_output
@@ -68,6 +69,7 @@ def simulate(spec: SystemSpec | str | Path | Plan, out: str | Path | None = None
                                                        stop_time=stop_time, seed=seed)
     out = Path(out) if out is not None else default_output(plan.spec)
     check_output(out, plan.spec.file)
+    beacon.announce(list(plan.infos), str(out))
     result = execute(plan, lambda ex: CsvRecorder(plan, ex, out, _meta(plan)), progress,
                      observers)
     return RunResult(out, out.with_suffix(".yaml"), plan, *result[1:])

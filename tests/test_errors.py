@@ -45,3 +45,16 @@ def test_every_option_and_argument_says_what_it_is():
                 missing += [f"{name} {a.option_strings or a.dest}" for a in sub._actions
                             if not a.help and not isinstance(a, argparse._HelpAction)]
     assert not missing, missing
+
+
+def test_tls_options_go_together_and_name_a_missing_file(tmp_path, capsys):
+    study = tmp_path / "s.yaml"
+    study.write_text("name: s\n")
+    assert cli.main(["study", str(study), "--out", str(tmp_path / "o"), "--scheduler",
+                     "tls://127.0.0.1:1", "--tls-ca-file", "ca.pem"]) == 1
+    assert "--tls-ca-file, --tls-cert and --tls-key go together" in capsys.readouterr().err
+    pems = [str(tmp_path / n) for n in ("ca.pem", "c.pem", "c.key")]
+    assert cli.main(["study", str(study), "--out", str(tmp_path / "o"), "--scheduler",
+                     "tls://127.0.0.1:1", "--tls-ca-file", pems[0], "--tls-cert", pems[1],
+                     "--tls-key", pems[2]]) == 1
+    assert f"{pems[0]}: no such file (a PEM file for TLS)" in capsys.readouterr().err

@@ -85,7 +85,16 @@ def _help_for_all(p: argparse.ArgumentParser) -> None:
                         a.help = HELP.get((name, a.dest), HELP.get(a.dest))
 
 
-def _scheduler_options(p: argparse.ArgumentParser) -> None:
+def _study_options(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """What `study` and `dataset` share: the study, its folder, where it runs."""
+    p.add_argument("study")
+    p.add_argument("--out", required=True, help="study folder (finished variants are kept)")
+    p.add_argument("--workers", type=_count, default=None, help="local worker processes "
+                   "(default: one per core)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a "
+                        "local cluster)")
+    p.add_argument("--no-progress", action="store_true")
     p.add_argument("--tls-ca-file", default=None, metavar="PEM",
                    help="with --scheduler tls://...: the CA that signed the scheduler's and "
                         "workers' certificates")
@@ -93,6 +102,7 @@ def _scheduler_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tls-key", default=None, metavar="PEM", help="this client's private key")
     p.add_argument("--worker-wait", type=_positive_time, default=60.0, metavar="S",
                    help="seconds to wait for a worker to join --scheduler (default 60)")
+    return p
 
 
 def parser() -> argparse.ArgumentParser:
@@ -157,25 +167,13 @@ def parser() -> argparse.ArgumentParser:
     tc.add_argument("--out", required=True, help="output folder (finished runs are reused)")
     tc.add_argument("--no-figures", action="store_true")
     tc.set_defaults(fn=cmd_thesis_check)
-    st = sub.add_parser("study", help="run a study's variants on Dask (resumable)")
-    st.add_argument("study")
-    st.add_argument("--out", required=True, help="study folder (finished variants are kept)")
-    st.add_argument("--workers", type=_count, default=None, help="local worker processes "
-                    "(default: one per core)")
-    st.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                    help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
-    st.add_argument("--no-progress", action="store_true")
+    st = _study_options(sub.add_parser("study", help="run a study's variants on Dask "
+                                                     "(resumable)"))
     st.add_argument("--no-figures", action="store_true")
-    _scheduler_options(st)
     st.set_defaults(fn=cmd_study)
-    ds = sub.add_parser("dataset", help="run a labelled fault dataset and score a baseline "
-                                         "classifier on held-out seed groups")
-    ds.add_argument("study")
-    ds.add_argument("--out", required=True)
-    ds.add_argument("--workers", type=_count, default=None)
-    ds.add_argument("--scheduler", default=None, metavar="ADDRESS")
-    ds.add_argument("--no-progress", action="store_true")
-    _scheduler_options(ds)
+    ds = _study_options(sub.add_parser("dataset", help="run a labelled fault dataset and "
+                                                       "score a baseline classifier on "
+                                                       "held-out seed groups"))
     ds.set_defaults(fn=cmd_dataset)
     es = sub.add_parser("export-ssp", help="a spec as an SSP 1.0 package (.ssp) for other "
                                            "tools (libcosim, OMSimulator)")

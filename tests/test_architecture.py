@@ -80,3 +80,14 @@ def test_modules_stay_small():
     big = {str(p.relative_to(ROOT)): n for p in ROOT.rglob("*.py")
            if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_LINES}
     assert not big, big
+
+
+def test_every_threshold_of_the_diagnosis_is_in_its_docs_with_its_value():
+    import dataclasses
+
+    from cosim.diagnosis.thresholds import Thresholds
+
+    text = (ROOT.parent / "docs" / "diagnosis.md").read_text(encoding="utf-8")
+    missing = [f.name for f in dataclasses.fields(Thresholds)
+               if f"| `{f.name}` | {getattr(Thresholds(), f.name)} |" not in text]
+    assert not missing, missing

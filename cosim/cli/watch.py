@@ -24,8 +24,10 @@ def watched(run: Callable[[], int]) -> int:
     page = beacon.open_page()
     sys.stdout.flush()
     sys.stderr.flush()
+    parent = os.getpid()
     pid = os.fork()
     if pid == 0:  # the child: the run, then leave as the console script does
+        _die_with(parent)
         beacon.CURRENT = page
         code = 1
         try:
@@ -64,6 +66,20 @@ def watched(run: Callable[[], int]) -> int:
     print(f"error: {what}; the rows it recorded are kept (`isolate: true` on that component "
           "runs it in a process of its own)", file=sys.stderr)
     return 1
+
+
+def _die_with(parent: int) -> None:
+    """The run dies with the command (Linux: PR_SET_PDEATHSIG): a `kill -9` of `cosim run`
+    ends its run as it ended a run in one process, not an orphan that runs on."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            ctypes.CDLL(None).prctl(1, int(signal.SIGKILL))  # 1: PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # the command died before that took hold
+        os._exit(1)
 
 
 def _fix_sidecar(path: Path, what: str) -> None:

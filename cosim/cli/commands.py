@@ -78,6 +78,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     span = exp.stop - exp.start
     print(f"{plan.spec.name}: {plan.n_ticks} steps of {exp.step:g} s ({span:g} s simulated) "
           f"in {result.wall_time:.2f} s wall, {span / result.wall_time:.1f}x real time")
+    if result.ended:
+        print(f"ended by component {result.ended['ended_by']!r} at "
+              f"t = {result.ended['ended_at_s']:g} s (it asked to terminate)")
     print(f"results: {result.csv} ({len(plan.columns)} columns), sidecar {result.sidecar}")
     if args.recording:
         from cosim.rides.synthetic import write_recording

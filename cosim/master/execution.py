@@ -13,7 +13,7 @@ from collections import deque
 from contextlib import ExitStack
 
 import numpy as np
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import FMU2Slave, fmi2LastSuccessfulTime, fmi2Terminated
 
 from cosim.errors import SimulationError
 from cosim.fmi.adapter import STATUS, callbacks_for, raw_functions
@@ -29,6 +29,25 @@ def _uint_array(values: list[int]):
     return (ctypes.c_uint * max(1, len(values)))(*values)
 
 
+class Log(deque):
+    """An FMU's last log lines, counting the error and fatal ones."""
+
+    errors = 0
+
+    def append(self, line: str) -> None:
+        if line.startswith(("[error]", "[fatal]")):
+            self.errors += 1
+        super().append(line)
+
+
+class EndRequested(Exception):  # noqa: N818 (not an error: a component ends the run)
+    """A component asked to end the run (fmi2Discard with terminateSimulation) at `time`."""
+
+    def __init__(self, component: str, time: float):
+        self.component, self.time = component, time
+        super().__init__(f"component {component!r} ended the run at t = {time:.6g} s")
+
+
 class Simulator:
     """One FMU instance, with the buffers of its inputs and outputs."""
 
@@ -36,7 +55,7 @@ class Simulator:
                  stack: ExitStack):
         info = plan.infos[name]
         comp = plan.spec.components[name]
-        self.name, self.info, self.log = name, info, deque(maxlen=50)
+        self.name, self.info, self.log = name, info, Log(maxlen=50)
         self._out_offset = out_offset
         self.index, self._page = list(plan.infos).index(name), beacon.CURRENT
         self.unzip = extracted(info.path, info.sha256)
@@ -125,11 +144,30 @@ class Simulator:
     def step(self, t: float, h: float) -> None:
         if self._page is not None:  # a watched run: where it is, in case it dies here
             stepping(self._page, self.index, t)
+        errors = self.log.errors
         status = self._do_step(self.component, t, h, 1)
+        if status == 2 and self.log.errors == errors and self._asks_to_end():
+            raise EndRequested(self.name, self._last_successful(t))
         if status > 1:
             self.worst = max(self.worst, status)
             raise self.fail(t, f"fmi2DoStep({t:.6g}, {h:.6g}) returned "
                                f"{STATUS[status] if status < 6 else status}")
+
+    def _asks_to_end(self) -> bool:
+        """After fmi2Discard: whether the FMU set terminateSimulation (fmi2Terminated), a
+        normal end of the run at its last successful time (FMI 2.0, 4.2.3). Not where the
+        step logged an error: pythonfmu 0.7 reports terminated after any discard, and its
+        FMUs fail by logging an error and returning False."""
+        try:
+            return bool(self.slave.getBooleanStatus(fmi2Terminated))
+        except Exception:  # a slave that cannot say (an isolated one): a failure
+            return False
+
+    def _last_successful(self, t: float) -> float:
+        try:
+            return float(self.slave.getRealStatus(fmi2LastSuccessfulTime))
+        except Exception:
+            return t
 
     def set_inputs(self, values: np.ndarray, t: float) -> None:
         if self.n_in:

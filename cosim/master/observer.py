@@ -122,17 +122,18 @@ class _Sampler:
     def started(self) -> None:
         self.step_complete(0)
 
-    def step_complete(self, k: int) -> None:
+    def step_complete(self, k: int, force: bool = False) -> None:
+        """Sample tick k where a group is due (`force`: every group, the run's last row)."""
         if self.single:
             d = self.groups[0]
-            if k % d and k != self.n_ticks:
+            if k % d and k != self.n_ticks and not force:
                 return
             t = self.start + k * self.h
             for sim in self.cold.get(d, ()):
                 sim.read_cold(t)
             self._fill(self.block[self.rows], k, t)
         else:
-            due = [d for d in self.groups if k % d == 0 or k == self.n_ticks]
+            due = [d for d in self.groups if k % d == 0 or k == self.n_ticks or force]
             if not due:
                 return
             t = self.start + k * self.h

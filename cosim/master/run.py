@@ -8,7 +8,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -17,8 +17,14 @@ from cosim import __version__
 from cosim.errors import Interrupted, SpecError
 from cosim.master import beacon
 from cosim.master.algorithm import LoopError, Master
-from cosim.master.execution import Execution, SimulationError
-from cosim.master.observer import CsvRecorder, MemoryRecorder, Observer, check_output
+from cosim.master.execution import EndRequested, Execution, SimulationError
+from cosim.master.observer import (
+    CsvRecorder,
+    MemoryRecorder,
+    Observer,
+    _Sampler,
+    check_output,
+)
 from cosim.master.plan import Plan, build_plan
 from cosim.master.results import Results
 from cosim.master.schedule import Manipulator
@@ -34,6 +40,7 @@ class RunResult:
     wall_time: float
     startup_time: float
     loop_iterations: int
+    ended: dict = field(default_factory=dict)  # who ended the run early, and when
 
 
 def prepare(spec: SystemSpec | str | Path, *, overrides: Overrides | None = None,
@@ -82,7 +89,7 @@ def simulate_in_memory(spec: SystemSpec | str | Path | Plan, *,
     file `simulate` writes would give, bit for bit."""
     plan = spec if isinstance(spec, Plan) else prepare(spec, overrides=overrides,
                                                        stop_time=stop_time, seed=seed)
-    recorder, _, _, _ = execute(plan, lambda ex: MemoryRecorder(plan, ex, _meta(plan)))
+    recorder, *_ = execute(plan, lambda ex: MemoryRecorder(plan, ex, _meta(plan)))
     return recorder.results(), plan
 
 
@@ -105,7 +112,7 @@ def _meta(plan: Plan) -> dict:
 def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
             progress: Callable[[float], None] | None = None,
             observers: Sequence[Callable[[Plan, Execution], Observer]] = ()
-            ) -> tuple[Observer, float, float, int]:
+            ) -> tuple[Observer, float, float, int, dict]:
     """The plan's execution from initialisation to its stop, watched by the recorder and
     the observers (each told `finished` however the run ends); the recorder, wall time,
     start-up time and loop iterations."""
@@ -113,6 +120,7 @@ def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
     with Execution(plan) as ex, _signals() as stop:
         master = Master(plan, ex)
         watching: list[Observer] = []
+        ended: dict = {}
         try:
             master.initialise()
             startup = time.perf_counter() - t0
@@ -125,12 +133,18 @@ def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
             steps = [o.step_complete for o in watching]
             exp = plan.spec.experiment
 
+            done = [0]  # the last tick recorded
+
             def tick(k: int) -> None:
+                done[0] = k
                 for step in steps:
                     step(k)
                 if stop:  # a signal arrived during the step: end between two steps
                     raise Interrupted(exp.start + k * exp.step, stop[0])
-            master.run(tick, progress)
+            try:
+                master.run(tick, progress)
+            except EndRequested as end:  # a normal end, before the stop: its last row
+                ended = _last_row(plan, ex, watching, end, done[0])
         except Interrupted as exc:
             for o in watching:
                 o.finished("interrupted", error=str(exc), wall_time_s=time.perf_counter() - t0)
@@ -146,8 +160,24 @@ def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
             raise
         wall = time.perf_counter() - t0
         for o in watching:
-            o.finished("completed", wall_time_s=wall, loop_iterations=master.iterations)
-    return watching[1 if plan.schedule else 0], wall, startup, master.iterations
+            o.finished("completed", wall_time_s=wall, loop_iterations=master.iterations,
+                       **ended)
+    return watching[1 if plan.schedule else 0], wall, startup, master.iterations, ended
+
+
+def _last_row(plan: Plan, ex: Execution, watching: list, end: EndRequested, done: int
+              ) -> dict:
+    """A component ended the run (fmi2Discard with terminateSimulation): its outputs at its
+    last successful time make the last row, where that time is a tick past the last one
+    recorded (as fmpy samples it); the sidecar says who ended it and when."""
+    exp = plan.spec.experiment
+    k = round((end.time - exp.start) / exp.step)
+    if k > done and abs(exp.start + k * exp.step - end.time) <= 1e-9 * max(1.0, abs(end.time)):
+        ex.simulators[end.component].get_outputs(end.time)
+        for o in watching:
+            if isinstance(o, _Sampler):
+                o.step_complete(k, force=True)
+    return {"ended_by": end.component, "ended_at_s": end.time}
 
 
 @contextmanager

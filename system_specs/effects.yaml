@@ -29,7 +29,9 @@ effects:
       car.rail_scale_y: {unit: "1", neutral: 0.4, bounds: [0.0, 3.0]}
     signature: lateral acc_x / acc_y at constant speed, 0.5-10 Hz, locked to shaft position
     observability: accelerations of one run; up and down runs show it at the same heights
-    confusable: {guide_shoe_stiffness: "stiffness scales all lateral bands; misalignment follows the rail joints every 2.5 m"}
+    # (the guide shoes' stiffness, which the catalogue does not hold, would look alike: it
+    # scales all lateral bands, where misalignment follows the rail joints every 2.5 m)
+    confusable: {}
   rail_joint_step:
     what: A step offset between two rail sections at one joint.
     status: in the FMUs
@@ -196,10 +198,3 @@ effects:
     signature: constant lateral offsets of g sin(tilt) at standstill, the same at every load
     observability: DC accelerometer at standstill, two loads
     confusable: {load_imbalance: "load tilt changes with the load"}
-  guide_shoe_stiffness:
-    what: The guide shoes' spring stiffness off its nominal value (worn or hardened rollers).
-    status: to build
-    parameters: {}
-    signature: every lateral band scales alike; the rocking modes move
-    observability: lateral accelerations of any run
-    confusable: {rail_misalignment: "misalignment follows the rail joints every 2.5 m; stiffness scales all lateral bands"}

@@ -289,15 +289,13 @@ def test_a_full_disk_names_the_file_and_the_sidecar_still_says_failed(fixture_fm
     spec = _spec_with(tmp_path, fixture_fmus, experiment="")
     real_init, real_write, full = observer.CsvRecorder.__init__, observer.write_atomic, []
 
-    class Full:  # a results file on a disk that fills after its first block
+    class Full:  # a results file on a disk that is full once its header is written
         def __init__(self, f):
             self.f = f
 
         def write(self, text):
-            if full:
-                raise OSError(errno.ENOSPC, "No space left on device")
             full.append(1)
-            return self.f.write(text)
+            raise OSError(errno.ENOSPC, "No space left on device")
 
         def flush(self):
             return self.f.flush()

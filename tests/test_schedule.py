@@ -46,11 +46,11 @@ def test_a_force_switched_on_at_one_second_follows_the_closed_form(tmp_path):
 def test_a_connected_input_or_an_off_grid_time_is_refused(tmp_path):
     other = FIXTURE.with_name("osc_mass_b.py")
     extra = f"  b:\n    fmu: {other}\nconnections:\n  - b.F_c -> a.F_c\n"
-    with pytest.raises(CheckError, match=r"a\.F_c: a input that a connection sets cannot be "
+    with pytest.raises(CheckError, match=r"a\.F_c: an input that a connection sets cannot be "
                                          r"scheduled \(valid: an unconnected input"):
         prepare(_spec(tmp_path, "[{at: 1.0, set: {a.F_c: 5.0}}]", extra))
     with pytest.raises(CheckError, match=r"at 1.0005 s: valid is a whole number of base "
                                          r"steps"):
         prepare(_spec(tmp_path, "[{at: 1.0005, set: {a.F_c: 5.0}}]"))
-    with pytest.raises(CheckError, match=r"a\.x: a output cannot be scheduled"):
+    with pytest.raises(CheckError, match=r"a\.x: an output cannot be scheduled"):
         prepare(_spec(tmp_path, "[{at: 1.0, set: {a.x: 5.0}}]"))

@@ -62,8 +62,8 @@ experiment: {{record: ["a.x", "probe.y", "probe.u"]}}
 @pytest.mark.parametrize("change, expected", [
     (lambda s: s["components"]["a"].update(fmu="missing.fmu"), "does not exist"),
     (lambda s: s["connections"].append("a.nope -> b.x1"), "has no variable 'nope'"),
-    (lambda s: s["connections"].append("a.x -> b.v"), "destination is a output"),
-    (lambda s: s["connections"].append("a.F_c -> b.x1"), "source is a input"),
+    (lambda s: s["connections"].append("a.x -> b.v"), "destination is an output"),
+    (lambda s: s["connections"].append("a.F_c -> b.x1"), "source is an input"),
     (lambda s: s["connections"].append("a.x -> b.v1"), "already has a source"),
     (lambda s: s["connections"].__setitem__(1, "a.x -> b.v1"), "units do not match"),
     (lambda s: s["connections"].append("c.x -> b.x1"), "no component 'c'"),

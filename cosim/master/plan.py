@@ -16,7 +16,7 @@ import numpy as np
 
 from cosim.errors import CheckError
 from cosim.fmi.description import FmuError, FmuInfo, Variable, load_fmu_info, resolve
-from cosim.master.ports import check_value, lookup, view
+from cosim.master.ports import check_value, lookup, view, with_article
 from cosim.master.schedule import Scheduled, plan_schedule
 from cosim.spec.model import ConnectionSpec, SystemSpec
 from cosim.spec.units import UnitError, conversion
@@ -73,10 +73,6 @@ class Plan:
 
     def inputs_of(self, comp: str) -> list[Link]:
         return [link for link in self.links if link.dst == comp]
-
-
-def _a(word: str) -> str:
-    return f"{'an' if word[:1] in 'aeiou' else 'a'} {word}"
 
 
 def _ticks(value: float, step: float) -> int | None:
@@ -194,11 +190,11 @@ def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> 
             continue
         if src.causality not in ("output", "parameter", "calculatedParameter"):
             problems.append(f"{conn.where}: connection {conn}: the source is "
-                            f"{_a(src.causality)} (valid: an output or a parameter)")
+                            f"{with_article(src.causality)} (valid: an output or a parameter)")
             continue
         if dst.causality != "input":
             problems.append(f"{conn.where}: connection {conn}: the destination is "
-                            f"{_a(dst.causality)} (valid: an input)")
+                            f"{with_article(dst.causality)} (valid: an input)")
             continue
         key = (conn.dst[0], dst.name)
         if key in seen:

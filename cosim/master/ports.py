@@ -72,3 +72,8 @@ def check_value(comp: str, var: Variable, value: object, where: str, problems: l
             not isinstance(value, ok[var.type]):
         problems.append(f"{where}: parameters.{var.name}: {value!r} is not a valid "
                         f"{var.type} for {comp}.{var.name}")
+
+
+def with_article(word: str) -> str:
+    """'an input', 'a parameter': a causality in a message."""
+    return f"{'an' if word[:1] in 'aeiou' else 'a'} {word}"

@@ -126,7 +126,8 @@ def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
             startup = time.perf_counter() - t0
             if plan.schedule:  # timed sets first: the sample at their time shows them
                 watching.append(Manipulator(plan, ex))
-            watching.append(recorder_for(ex))
+            recorder = recorder_for(ex)
+            watching.append(recorder)
             watching.extend(make(plan, ex) for make in observers)
             for o in watching:
                 o.started()
@@ -162,7 +163,7 @@ def execute(plan: Plan, recorder_for: Callable[[Execution], Observer],
         for o in watching:
             o.finished("completed", wall_time_s=wall, loop_iterations=master.iterations,
                        **ended)
-    return watching[1 if plan.schedule else 0], wall, startup, master.iterations, ended
+    return recorder, wall, startup, master.iterations, ended
 
 
 def _last_row(plan: Plan, ex: Execution, watching: list, end: EndRequested, done: int

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from cosim.fmi.description import FmuInfo
-from cosim.master.ports import check_value, lookup
+from cosim.master.ports import check_value, lookup, with_article
 
 
 @dataclass(frozen=True)
@@ -41,8 +41,7 @@ def plan_schedule(spec, infos: dict[str, FmuInfo], connected: dict[str, set[str]
             continue
         if var.causality not in ("input", "parameter") or var.name in connected.get(
                 comp_name, set()):
-            article = "an" if var.causality[:1] in "aeiou" else "a"
-            problems.append(f"{where}: {item.target}: {article} {var.causality}"
+            problems.append(f"{where}: {item.target}: {with_article(var.causality)}"
                             f"{' that a connection sets' if var.causality == 'input' else ''}"
                             " cannot be scheduled (valid: an unconnected input or a parameter)")
             continue

@@ -15,23 +15,6 @@ _BUILD = Path(tempfile.mkdtemp(prefix="cosim_test_build_"))
 os.environ.setdefault("COSIM_BUILD_DIR", str(_BUILD))
 
 
-def pytest_sessionfinish(session, exitstatus):
-    """Leave the test process the way `cosim` leaves: after pytest has reported, skip the
-    exit-time teardown that pythonfmu binaries make abort (see cosim.cli.run_and_exit)."""
-    import atexit
-    import sys
-
-    from cosim.fmi.unzip import clear
-
-    def leave() -> None:
-        clear()
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(int(exitstatus))
-
-    atexit.register(leave)
-
-
 @pytest.fixture(scope="session")
 def fixture_fmus() -> dict[str, Path]:
     """The fixture sources, built once; name -> .fmu path."""

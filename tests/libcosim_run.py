@@ -2,7 +2,6 @@
 and acc_z after each step: python libcosim_run.py SSP_DIR N OUT.npy (run in a subprocess:
 libcosim steps the FMUs from worker threads, and a deadlock must fail, not hang)."""
 
-import os
 import sys
 
 import numpy as np
@@ -22,7 +21,3 @@ for _ in range(int(sys.argv[2])):
     ex.step()
     rows.append(obs.last_real_values(slave_index=car, variable_references=refs))
 np.save(sys.argv[3], np.array(rows))
-# leave without the exit-time teardown that pythonfmu binaries can make abort (see
-# cosim.cli.run_and_exit); the results are on disk
-sys.stdout.flush()
-os._exit(0)

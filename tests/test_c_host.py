@@ -1,7 +1,9 @@
 """Our FMUs in a host that is not Python: a C program (compiled here with gcc against
 fmpy's FMI 2.0 headers) loads each FMU's binary with dlopen(RTLD_NOW | RTLD_LOCAL), with no
 Python in the process and a bare environment, and instantiates, initialises, steps and
-frees it; the FMU's front puts the CPython it was built with into the process."""
+frees it, and returns from main (exit status 0: the front keeps pythonfmu's exit-time teardown
+from aborting, see cosim/fmi/c/fmi2_python_shim.c); the FMU's front puts the CPython it was
+built with into the process."""
 
 from __future__ import annotations
 
@@ -10,6 +12,8 @@ import math
 import os
 import shutil
 import subprocess
+import sys
+import textwrap
 from pathlib import Path
 
 import fmpy
@@ -87,3 +91,51 @@ def test_a_guid_mismatch_is_refused(host, fmus, tmp_path):
                           capture_output=True, text=True, env={"PATH": "/usr/bin:/bin"},
                           timeout=60)
     assert proc.returncode == 5 and "GUID mismatch" in proc.stderr
+
+
+PROBE = """\
+from elevator_fmu_kit import CosimSlave
+import venv_only_probe
+
+
+class venv_probe(CosimSlave):
+    description = "Reads a module that only the venv it was built in has (test fixture)"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.real("value", "output", "1", 0.0)
+
+    def do_step(self, t, dt):
+        self.value = venv_only_probe.VALUE
+        return True
+"""
+
+
+def test_an_fmu_built_in_a_venv_finds_the_venvs_packages(host, tmp_path):
+    """Built by a venv's Python, the FMU starts that venv in a C host: a module installed
+    only in the venv imports (with the base prefix as PYTHONHOME it did not: an FMU or a
+    system FMU whose packages live in a venv failed with ModuleNotFoundError)."""
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", "--system-site-packages",
+                    str(venv)], check=True)
+    py = venv / "bin" / "python"
+    site = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()"
+                           "['purelib'])"], capture_output=True, text=True, check=True)
+    Path(site.stdout.strip(), "venv_only_probe.py").write_text("VALUE = 42.5\n")
+    src = tmp_path / "venv_probe.py"
+    src.write_text(textwrap.dedent(PROBE))
+    out = tmp_path / "build"
+    subprocess.run([str(py), "-m", "cosim.cli", "build", str(src), "--build-dir", str(out)],
+                   check=True, capture_output=True)
+    fmu = out / "venv_probe.fmu"
+    folder = tmp_path / "probe"
+    fmpy.extract(str(fmu), str(folder))
+    runtime = json.loads((folder / "resources" / "python_runtime.json").read_text())
+    assert runtime["executable"] == str(py)
+    md = fmpy.read_model_description(str(fmu))
+    vr = next(v.valueReference for v in md.modelVariables if v.name == "value")
+    proc = subprocess.run([str(host), str(folder), "venv_probe", md.guid, str(vr), "3", "0.001"],
+                          capture_output=True, text=True, env={"PATH": "/usr/bin:/bin"},
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert [float(line.split()[1]) for line in proc.stdout.splitlines()[1:-2]] == [42.5] * 3

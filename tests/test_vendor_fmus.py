@@ -137,6 +137,10 @@ def test_export_errors_name_what_is_valid(tmp_path):
         export_fmu(SPECS / "elevator1.yaml", tmp_path / "x.fmu", inputs=["car.rope_force"])
     with pytest.raises(ExportError, match="--output car.nothing"):
         export_fmu(SPECS / "elevator1.yaml", tmp_path / "x.fmu", outputs=["car.nothing"])
+    # a file name that becomes a module Python has: the FMU's script would hide it
+    for name in ("sys", "numpy", "cosim"):
+        with pytest.raises(ExportError, match=f"would hide the module '{name}'.*{name}_system"):
+            export_fmu(SPECS / "elevator1.yaml", tmp_path / f"{name}.fmu")
     assert not list(tmp_path.iterdir())
 
 

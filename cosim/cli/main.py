@@ -276,18 +276,16 @@ def _failed(args: argparse.Namespace) -> int:
 
 
 def run_and_exit() -> None:
-    """The console script: main(), then leave without the interpreter's and the C
-    library's exit-time teardown. With pythonfmu binaries loaded, that teardown has aborted
-    about one process in five with glibc's "corrupted double-linked list" (in libgfortran's
-    exit handler, after everything was written). Results are on disk and closed by then;
-    the extracted FMU folders are removed first."""
+    """The console script: main(), the extracted FMU folders removed, and a normal exit
+    (the FMU front's exit handler keeps pythonfmu's teardown from aborting: see
+    cosim/fmi/c/fmi2_python_shim.c)."""
     from cosim.fmi.unzip import clear
 
-    code = main(watch=True)
-    clear()
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
+    try:
+        code = main(watch=True)
+    finally:
+        clear()
+    sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -10,9 +10,11 @@ experiment's seed. The host's Python needs elevator-cosim (the same version is r
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import re
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
@@ -184,6 +186,11 @@ def export_fmu(spec: str | Path, out: str | Path, inputs: list[str] | None = Non
     model = re.sub(r"\W", "_", out.stem)
     if not re.match(r"[A-Za-z_]", model):
         model = f"fmu_{model}"
+    if model in sys.stdlib_module_names or importlib.util.find_spec(model) is not None:
+        raise ExportError(f"{out}: its name would make {model!r} the FMU's model identifier "
+                          f"and the name of its Python script, which would hide the module "
+                          f"{model!r} that Python already has; choose another file name "
+                          f"(e.g. {model}_system.fmu)")
     plan = prepare(spec, overrides=overrides)
     ins, outs = _choose(plan, inputs, outputs)
     with tempfile.TemporaryDirectory(prefix="cosim_export_") as tmp:

@@ -3,10 +3,10 @@
 pythonfmu runs in a child process (it imports each script by its file name, which must not
 leak into the process that later loads the FMUs). The child's FMUs are then post-processed:
 every unit gets its `BaseUnit`, so other tools can convert, and each FMU must pass
-`fmpy validate`. The Linux binary gets a front (`cosim/c/fmi2_python_shim.c`, compiled with
+`fmpy validate`. The Linux binary gets a front (`cosim/fmi/c/fmi2_python_shim.c`, compiled with
 gcc) that loads the CPython it was built with into a host that is not Python, so C tools can
-run the FMU; `resources/python_runtime.json` records that Python (version, prefix, library,
-packages). Without gcc the FMU keeps pythonfmu's binary and runs in Python hosts only.
+run the FMU; `resources/python_runtime.json` records that Python (version, executable, prefix,
+library, packages). Without gcc the FMU keeps pythonfmu's binary and runs in Python hosts only.
 A source is rebuilt only when its content hash, with its helper packages, the front's
 source, pythonfmu's version and this builder's format, has changed.
 """
@@ -60,7 +60,7 @@ def source_hash(source: Path) -> str:
     import pythonfmu
 
     h = hashlib.sha256(f"{BUILD_FORMAT}|{pythonfmu.__version__}|{shutil.which('gcc')}|"
-                       .encode())
+                       f"{sys.executable}|".encode())
     h.update(SHIM.read_bytes())
     h.update(source.read_bytes())
     for helper in helpers_of(source):
@@ -188,7 +188,8 @@ def python_runtime() -> dict:
     import pythonfmu
 
     libdir, lib = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
-    return {"python": platform.python_version(), "prefix": sys.base_prefix,
+    return {"python": platform.python_version(), "executable": sys.executable,
+            "prefix": sys.base_prefix,
             "libpython": str(Path(libdir or "") / (lib or "")),
             "packages": {"numpy": numpy.__version__, "pythonfmu": pythonfmu.__version__}}
 
@@ -205,6 +206,7 @@ def _shim(model: str, guid: str, work: Path) -> bytes | None:
         return None
     out = work / f".{model}.{os.getpid()}.shim.so"
     defines = {"SHIM_REAL": f"{model}.pythonfmu.so", "SHIM_LIBPYTHON": rt["libpython"],
+               "SHIM_PYTHON": rt["executable"],
                "SHIM_PYTHONHOME": rt["prefix"], "SHIM_PYVERSION": rt["python"],
                "SHIM_GUID": guid}
     args = [gcc, "-shared", "-fPIC", "-O2", "-I", str(Path(fmpy.__file__).parent / "c-code"),

@@ -60,5 +60,5 @@ int main(int argc, char **argv) {
     printf("python after: %s\nok\n", dlsym(RTLD_DEFAULT, "Py_IsInitialized") ? "yes" : "no");
     fflush(stdout);
     fflush(stderr);
-    _exit(0);  /* skip exit-time teardown of the embedded Python */
+    return 0;  /* a normal exit: the FMU front keeps pythonfmu's teardown sound */
 }

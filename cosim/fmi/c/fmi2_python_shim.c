@@ -3,15 +3,34 @@
  * pythonfmu's binary does not link libpython: it expects to be loaded into a Python
  * process. This shim is the FMU's binary instead; on the first call it checks whether a
  * Python runtime is already in the process (Py_IsInitialized in the global scope). If not,
- * it puts the CPython the FMU was built with into the global scope (dlopen RTLD_GLOBAL, with
- * PYTHONHOME set to that Python's prefix unless the host set it), then loads the real
- * binary beside it and forwards every fmi2 call. Compiled by `cosim build` with gcc:
+ * it puts the CPython the FMU was built with into the global scope (dlopen RTLD_GLOBAL) and
+ * starts it as the interpreter the build ran on: its program name is that interpreter's
+ * executable, so a virtual environment is found from its pyvenv.cfg, as `venv/bin/python`
+ * finds it (sys.prefix the venv, its site-packages and .pth files on the path; with
+ * PYTHONHOME set to the base prefix, the venv's packages were invisible). Without signal
+ * handlers (Py_InitializeEx(0)): the host owns its signals. If that executable is gone or
+ * the host set PYTHONHOME, PYTHONHOME (the host's, or the base prefix) decides and
+ * pythonfmu starts the interpreter. Then the shim loads the real binary beside it and
+ * forwards every fmi2 call. Compiled by `cosim build` with gcc:
  *   SHIM_REAL       file name of the real binary, in the shim's own folder
  *   SHIM_LIBPYTHON  path of libpython (e.g. .../lib/libpython3.11.so.1.0)
- *   SHIM_PYTHONHOME that Python's prefix
+ *   SHIM_PYTHON     the build's sys.executable (a venv's python when built in one)
+ *   SHIM_PYTHONHOME that Python's base prefix
  *   SHIM_PYVERSION  its version, for messages
  *   SHIM_GUID       the FMU's GUID: instantiation with another one is refused, as native
  *                   FMUs do (pythonfmu's binary does not check it)
+ *
+ * Exit. pythonfmu's binary (0.7) keeps its interpreter state in a static shared_ptr that is
+ * released twice when the process exits: once by its C++ destructor (an atexit handler) and
+ * then again by `finalizePythonInterpreter`, which its ELF destructor calls after it. The
+ * second release writes into the freed control block; glibc then aborts in the next free()
+ * it checks (libgfortran's exit handler when numpy is loaded: "free(): corrupted unsorted
+ * chunks", SIGABRT). valgrind names it: an invalid read in finalizePythonInterpreter of a
+ * block freed by __run_exit_handlers. The shim calls `finalizePythonInterpreter` itself from
+ * an exit handler registered after the real binary is loaded, so it runs first (handlers run
+ * in reverse order): the pointer is then empty and both later releases do nothing. The shim
+ * pins itself (RTLD_NODELETE), so that this happens at exit, not when a host unloads the FMU
+ * and may load it again (a finalised interpreter cannot take numpy back).
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -24,6 +43,8 @@
 #include "fmi2Functions.h"
 
 static void *real_binary = NULL;
+typedef void finalize_fn(void);
+static finalize_fn *p_finalize = NULL;
 static int tried = 0;
 static char problem[8192] = "";
 
@@ -42,21 +63,56 @@ static char problem[8192] = "";
 #define PTR(name) static name##TYPE *p_##name = NULL;
 FMI2_FUNCTIONS(PTR)
 
+static void finalize_first(void) {
+    if (p_finalize) p_finalize();
+}
+
+typedef void *decode_fn(const char *, size_t *);
+typedef void name_fn(const void *);
+typedef void init_fn(int);
+typedef void *save_fn(void);
+
+/* Start the build's interpreter with its executable as program name; release the GIL so
+ * that pythonfmu's PyGILState_Ensure works from any thread the host calls from. */
+static int start_python(void *py) {
+    decode_fn *decode = (decode_fn *)dlsym(py, "Py_DecodeLocale");
+    name_fn *set_name = (name_fn *)dlsym(py, "Py_SetProgramName");
+    init_fn *init = (init_fn *)dlsym(py, "Py_InitializeEx");
+    save_fn *save = (save_fn *)dlsym(py, "PyEval_SaveThread");
+    if (!decode || !set_name || !init || !save) {
+        snprintf(problem, sizeof problem, "%s lacks the embedding API (Py_DecodeLocale, "
+                 "Py_SetProgramName, Py_InitializeEx, PyEval_SaveThread)", SHIM_LIBPYTHON);
+        return 0;
+    }
+    void *name = decode(SHIM_PYTHON, NULL);
+    if (!name) {
+        snprintf(problem, sizeof problem, "cannot decode the Python path %s", SHIM_PYTHON);
+        return 0;
+    }
+    set_name(name); /* kept: Python holds on to the program name */
+    init(0);
+    save();
+    return 1;
+}
+
 static int load(void) {
     if (real_binary) return 1;
     if (tried) return 0;
     tried = 1;
     if (!dlsym(RTLD_DEFAULT, "Py_IsInitialized")) {
         struct stat st;
-        if (!getenv("PYTHONHOME") && stat(SHIM_PYTHONHOME, &st) == 0)
+        int own = !getenv("PYTHONHOME") && stat(SHIM_PYTHON, &st) == 0;
+        if (!own && !getenv("PYTHONHOME") && stat(SHIM_PYTHONHOME, &st) == 0)
             setenv("PYTHONHOME", SHIM_PYTHONHOME, 0);
-        if (!dlopen(SHIM_LIBPYTHON, RTLD_NOW | RTLD_GLOBAL)) {
+        void *py = dlopen(SHIM_LIBPYTHON, RTLD_NOW | RTLD_GLOBAL);
+        if (!py) {
             snprintf(problem, sizeof problem,
                      "this FMU runs Python: it needs CPython %s (%s) with the packages it was "
                      "built with (numpy, pythonfmu) on this machine, and could not load it: %s",
                      SHIM_PYVERSION, SHIM_LIBPYTHON, dlerror());
             return 0;
         }
+        if (own && !start_python(py)) return 0;
     }
     Dl_info info;
     char here[4096], path[4352];
@@ -79,6 +135,9 @@ static int load(void) {
         real_binary = NULL;
         return 0;
     }
+    p_finalize = (finalize_fn *)dlsym(real_binary, "finalizePythonInterpreter");
+    if (p_finalize && dlopen(info.dli_fname, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE))
+        atexit(finalize_first);
     return 1;
 }
 

@@ -17,7 +17,7 @@ from collections.abc import Callable
 import numpy as np
 
 from cosim.errors import LoopError, SimulationError
-from cosim.master.execution import Execution, Simulator
+from cosim.master.execution import Execution, Simulator, text_of
 from cosim.master.plan import Plan
 
 
@@ -77,6 +77,10 @@ class Master:
         for sim in self.ex.simulators.values():
             sim.call(exp.start, "fmi2ExitInitializationMode", sim.slave.exitInitializationMode)
         getters = {"Real": "getReal", "Integer": "getInteger", "Boolean": "getBoolean"}
+        for src, var in self.ex.string_params:
+            sim = self.ex.simulators[src]
+            self.ex.strings[(src, var.name)] = text_of(
+                sim.call(exp.start, f"reading {var.name}", sim.slave.getString, [var.vr])[0])
         for slot, src, var in self.ex.param_slots:
             sim = self.ex.simulators[src]
             values[slot] = float(sim.call(exp.start, f"reading {var.name}",

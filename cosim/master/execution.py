@@ -48,11 +48,23 @@ class EndRequested(Exception):  # noqa: N818 (not an error: a component ends the
         super().__init__(f"component {component!r} ended the run at t = {time:.6g} s")
 
 
+def numeric_outputs(info) -> list:
+    """An FMU's outputs that live in the shared value array (all but String ones)."""
+    return [v for v in info.of("output") if v.type != "String"]
+
+
+def text_of(value: bytes | str | None) -> str:
+    """An fmi2String as read through fmpy (bytes; NULL as None) as text."""
+    if value is None:
+        return ""
+    return value.decode("utf-8", errors="replace") if isinstance(value, bytes) else value
+
+
 class Simulator:
     """One FMU instance, with the buffers of its inputs and outputs."""
 
     def __init__(self, name: str, plan: Plan, values: np.ndarray, out_offset: int,
-                 stack: ExitStack):
+                 stack: ExitStack, strings: dict[tuple[str, str], str]):
         info = plan.infos[name]
         comp = plan.spec.components[name]
         self.name, self.info, self.log = name, info, Log(maxlen=50)
@@ -85,7 +97,11 @@ class Simulator:
         # reads ("hot": read after every step), then the other real outputs ("cold": read
         # only when recorded), then non-real outputs (as floats, read after every step).
         # A component stepping over several base steps reads all after every step.
-        outs = [v for v in info.of("output")]
+        outs = numeric_outputs(info)
+        # String outputs: read after every step into `strings` (component, FMU name) -> text
+        self.string_outs = [v for v in info.of("output") if v.type == "String"]
+        self.string_out_vr = [v.vr for v in self.string_outs]
+        self.strings = strings
         read = {lk.src_var.name for lk in plan.links if lk.src == name}
         every = plan.decimation[name] > 1
         hot = [v for v in outs if v.type == "Real" and (every or v.name in read)]
@@ -105,7 +121,8 @@ class Simulator:
         # connected inputs
         links = plan.inputs_of(name)
         self.real_links = [lk for lk in links if lk.dst_var.type == "Real"]
-        self.other_links = [lk for lk in links if lk.dst_var.type != "Real"]
+        self.other_links = [lk for lk in links if lk.dst_var.type in ("Integer", "Boolean")]
+        self.string_links = [lk for lk in links if lk.dst_var.type == "String"]
         n = len(self.real_links)
         self.in_vr = _uint_array([lk.dst_var.vr for lk in self.real_links])
         self.in_buf = (ctypes.c_double * max(1, n))()
@@ -185,6 +202,10 @@ class Simulator:
                 self.slave.setBoolean
             self.call(t, f"setting {link.dst_var.name}", setter, [link.dst_var.vr],
                       [int(round(v)) if link.dst_var.type == "Integer" else bool(v)])
+        if self.string_links:
+            self.call(t, "setting its String inputs", self.slave.setString,
+                      [lk.dst_var.vr for lk in self.string_links],
+                      [self.strings[(lk.src, lk.src_var.name)] for lk in self.string_links])
 
     def get_outputs(self, t: float) -> None:
         if self.n_real_out:
@@ -196,6 +217,11 @@ class Simulator:
             getter = {"Integer": self.slave.getInteger, "Boolean": self.slave.getBoolean}
             self.out_ptr[index - self._out_offset] = float(
                 self.call(t, f"reading {var.name}", getter[var.type], [var.vr])[0])
+        if self.string_outs:
+            texts = self.call(t, "reading its String outputs", self.slave.getString,
+                              self.string_out_vr)
+            for var, text in zip(self.string_outs, texts):
+                self.strings[(self.name, var.name)] = text_of(text)
 
     def read_cold(self, t: float) -> None:
         """Read the outputs no other component reads (for the recorder)."""
@@ -245,14 +271,19 @@ class Execution:
     def __init__(self, plan: Plan):
         self.plan = plan
         self._stack = ExitStack()
-        total = sum(len(info.of("output")) for info in plan.infos.values())
-        n_params = sum(1 for lk in plan.links if lk.src_var.causality != "output")
+        total = sum(len(numeric_outputs(info)) for info in plan.infos.values())
+        n_params = sum(1 for lk in plan.links if lk.src_var.causality != "output"
+                       and lk.src_var.type != "String")
         self.size = total + n_params
         self.store = np.zeros(2 * self.size)
         self.values, self.held = self.store[:self.size], self.store[self.size:]
         self.simulators: dict[str, Simulator] = {}
         self.param_slots: list[tuple[int, str, object]] = []
         self.held_slices: list[tuple[int, int, int]] = []  # (first, end, decimation)
+        # String values by (component, FMU variable name): outputs as last read, and the
+        # String parameters other components read (latest value: no zero-order hold)
+        self.strings: dict[tuple[str, str], str] = {}
+        self.string_params: list[tuple[str, object]] = []
 
     def __enter__(self) -> Execution:
         try:
@@ -268,7 +299,7 @@ class Execution:
     def _open(self) -> None:
         plan, offset = self.plan, 0
         for name in plan.spec.components:
-            sim = Simulator(name, plan, self.store, offset, self._stack)
+            sim = Simulator(name, plan, self.store, offset, self._stack, self.strings)
             self.simulators[name] = sim
             if plan.decimation[name] > 1:
                 self.held_slices.append((offset, offset + sim.n_out, plan.decimation[name]))
@@ -276,6 +307,10 @@ class Execution:
         # parameter sources get slots after the outputs, filled once after initialisation
         slot_of: dict[tuple[str, str], int] = {}
         for link in plan.links:
+            if link.src_var.type == "String":
+                if link.src_var.causality != "output":
+                    self.string_params.append((link.src, link.src_var))
+                continue
             if link.src_var.causality != "output":
                 key = (link.src, link.src_var.name)
                 if key not in slot_of:

@@ -8,12 +8,15 @@ Rows gather in a fixed block and go to the file when the block is full or when
 `flush_interval` seconds of wall time have passed, so memory does not grow with the run and
 a run killed from outside loses at most that much. A sidecar YAML with the same stem
 carries units, intervals, the spec, seeds, FMU hashes, the package version and the status.
+String variables go to a change log beside it, `STEM.strings.csv` (time, variable, value:
+a row where a value differs from the one logged before, at the sampled ticks).
 `MemoryRecorder` keeps the same samples in memory and gives them as `Results` (NaN where a
 column was not sampled), bit for bit what reading the CSV back gives.
 """
 
 from __future__ import annotations
 
+import csv
 import ctypes
 import time
 from pathlib import Path
@@ -24,9 +27,9 @@ import yaml
 
 from cosim.errors import RunError, UserError
 from cosim.files import write_atomic
-from cosim.master.execution import Execution
+from cosim.master.execution import Execution, text_of
 from cosim.master.plan import Plan
-from cosim.master.results import Results
+from cosim.master.results import Results, strings_path
 
 BLOCK_ROWS = 4096
 FORMAT = "cosim-results/1"
@@ -118,6 +121,15 @@ class _Sampler:
                 "interval": c.decimation * self.h}
             for n, c in zip(self.names, cols)}
         self.meta["flush_interval_s"] = self.flush_interval
+        # String variables: a change log (time, variable, text) beside the numeric rows,
+        # taken at the sampled ticks: a row whenever a value differs from the last logged
+        self.string_cols = [(f"{c.component}.{c.name}", c.component, c.var)
+                            for c in plan.string_columns]
+        self._strings = execution.strings
+        self._last_text: dict[str, str] = {}
+        self.string_changes: list[tuple[float, str, str]] = []
+        if self.string_cols:
+            self.meta["strings"] = {"file": None, "variables": [n for n, *_ in self.string_cols]}
 
     def started(self) -> None:
         self.step_complete(0)
@@ -146,6 +158,8 @@ class _Sampler:
                 idx = np.sort(np.concatenate([[0]] + [1 + self.group_cols[d] for d in due]))
                 cols = self._patterns[pattern] = idx.tolist()
             self.row_cols[self.rows] = cols
+        if self.string_cols:
+            self._log_strings(t)
         self.rows += 1
         if self.rows == BLOCK_ROWS or time.perf_counter() - self.last_flush > self.flush_interval:
             self.flush()
@@ -172,13 +186,31 @@ class _Sampler:
             s = self._sims[c.component]
             row[1 + i] = float(getattr(s.slave, getter)([c.var.vr])[0])
 
+    def _log_strings(self, t: float) -> None:
+        for name, comp, var in self.string_cols:
+            if var.causality == "output":
+                text = self._strings.get((comp, var.name), "")
+            else:
+                text = text_of(self._sims[comp].call(t, f"reading {var.name}",
+                                                     self._sims[comp].slave.getString,
+                                                     [var.vr])[0])
+            if self._last_text.get(name) != text:
+                self._last_text[name] = text
+                self.string_changes.append((t, name, text))
+
     def flush(self) -> None:
         if self.rows:
             self._emit(self.block[:self.rows], self.row_cols[:self.rows])
             self.rows = 0
+        if self.string_changes:
+            self._emit_strings(self.string_changes)
+            self.string_changes = []
         self.last_flush = time.perf_counter()
 
     def _emit(self, rows: np.ndarray, row_cols: list) -> None:
+        raise NotImplementedError
+
+    def _emit_strings(self, changes: list[tuple[float, str, str]]) -> None:
         raise NotImplementedError
 
 
@@ -192,7 +224,22 @@ class CsvRecorder(_Sampler):
         self.file = open(self.path, "w", encoding="utf-8", newline="\n")
         self.file.write(",".join(["time", *self.names]) + "\n")
         self.file.flush()
+        self.strings_file = None
+        if self.string_cols:
+            self.strings_path = strings_path(self.path)
+            self.meta["strings"]["file"] = self.strings_path.name
+            self.strings_file = open(self.strings_path, "w", encoding="utf-8", newline="")
+            self.strings_writer = csv.writer(self.strings_file, lineterminator="\n")
+            self.strings_writer.writerow(["time", "variable", "value"])
         self._write_sidecar("running")
+
+    def _emit_strings(self, changes: list[tuple[float, str, str]]) -> None:
+        try:
+            self.strings_writer.writerows((repr(t), n, v) for t, n, v in changes)
+            self.strings_file.flush()
+        except OSError as exc:
+            raise RunError(f"{self.strings_path}: cannot write the String values "
+                           f"({exc.strerror or exc}); the rows before are kept") from None
 
     def _emit(self, rows: np.ndarray, row_cols: list) -> None:
         lines = []
@@ -218,10 +265,12 @@ class CsvRecorder(_Sampler):
             self.flush()
         except RunError as exc:
             failure, status, extra = exc, "failed", {**extra, "error": str(exc)}
-        try:
-            self.file.close()
-        except OSError:
-            pass
+        for f in (self.file, self.strings_file):
+            try:
+                if f is not None:
+                    f.close()
+            except OSError:
+                pass
         self.meta.update(extra)
         try:
             self._write_sidecar(status)
@@ -247,7 +296,11 @@ class MemoryRecorder(_Sampler):
     def __init__(self, plan: Plan, execution: Execution, meta: dict):
         super().__init__(plan, execution, meta)
         self._blocks: list[np.ndarray] = []
+        self._texts: list[tuple[float, str, str]] = []
         self.status = "running"
+
+    def _emit_strings(self, changes: list[tuple[float, str, str]]) -> None:
+        self._texts.extend(changes)
 
     def _emit(self, rows: np.ndarray, row_cols: list) -> None:
         block = rows.copy()
@@ -269,5 +322,8 @@ class MemoryRecorder(_Sampler):
         data = np.concatenate(self._blocks) if self._blocks else np.empty(
             (0, len(self.names) + 1))
         meta = {"format": FORMAT, "status": self.status, **self.meta}
+        strings: dict[str, list[tuple[float, str]]] = {n: [] for n, *_ in self.string_cols}
+        for t, name, text in self._texts:
+            strings[name].append((t, text))
         return Results(data[:, 0].copy(), {n: data[:, i + 1].copy()
-                                           for i, n in enumerate(self.names)}, meta)
+                                           for i, n in enumerate(self.names)}, meta, strings)

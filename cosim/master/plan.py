@@ -61,6 +61,7 @@ class Plan:
     notes: list[str] = field(default_factory=list)
     parameters: dict[str, dict[str, object]] = field(default_factory=dict)  # FMU names, numbers
     schedule: list[Scheduled] = field(default_factory=list)  # timed sets (a manipulator)
+    string_columns: list[Column] = field(default_factory=list)  # recorded as a change log
 
     def variable(self, name: str) -> Variable | None:
         """A `component.variable` of the spec as the spec sees it (its unit, its scale
@@ -151,7 +152,7 @@ def build_plan(spec: SystemSpec) -> Plan:
     links = _links(spec, infos, problems)
     graph, ports = _graphs(spec, infos, links, notes)
     stages, loops = _stages(spec, infos, graph, ports, decimation, problems)
-    columns = _columns(spec, infos, decimation, problems)
+    columns, string_columns = _columns(spec, infos, decimation, problems)
     unconnected = []
     for comp in spec.components.values():
         info = infos.get(comp.name)
@@ -166,7 +167,7 @@ def build_plan(spec: SystemSpec) -> Plan:
     if problems:
         raise CheckError(problems, notes)
     return Plan(spec, infos, decimation, links, stages, graph, ports, columns, n_ticks, seeds,
-                unconnected, loops, notes, parameters, schedule)
+                unconnected, loops, notes, parameters, schedule, string_columns)
 
 
 def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> list[Link]:
@@ -202,9 +203,13 @@ def _links(spec: SystemSpec, infos: dict[str, FmuInfo], problems: list[str]) -> 
                             f"source ({seen[key]}, {seen[key].where}); an input takes one")
             continue
         seen[key] = conn
-        if src.type == "String" or dst.type == "String":
-            problems.append(f"{conn.where}: connection {conn}: String variables cannot be "
-                            "connected")
+        if (src.type == "String") != (dst.type == "String"):
+            problems.append(f"{conn.where}: connection {conn}: {src.type} -> {dst.type} does "
+                            "not convert (valid: a String connects to a String)")
+            continue
+        if src.type == "String" and (conn.gain, conn.offset) != (1.0, 0.0):
+            problems.append(f"{conn.where}: connection {conn}: a String takes no gain or "
+                            "offset")
             continue
         if src.type != dst.type and not (dst.type == "Real"):
             problems.append(f"{conn.where}: connection {conn}: {src.type} -> {dst.type} does "
@@ -351,9 +356,11 @@ def _stages(spec: SystemSpec, infos: dict[str, FmuInfo], graph: nx.DiGraph, port
 
 
 def _columns(spec: SystemSpec, infos: dict[str, FmuInfo], decimation: dict[str, int],
-             problems: list[str]) -> list[Column]:
+             problems: list[str]) -> tuple[list[Column], list[Column]]:
+    """The recorded columns, and the recorded String variables (a change log beside them)."""
     exp = spec.experiment
     taken: dict[str, Column] = {}
+    strings: dict[str, Column] = {}
     for group in exp.record:
         every = exp.step if group.interval is None else group.interval
         d = _ticks(every, exp.step)
@@ -372,14 +379,14 @@ def _columns(spec: SystemSpec, infos: dict[str, FmuInfo], decimation: dict[str, 
                     name = f"{comp.name}.{comp.spec_name(var.name)}"
                     if not fnmatch.fnmatchcase(name, pattern):
                         continue
-                    if wildcard and var.causality != "output" or var.type == "String":
+                    if wildcard and var.causality != "output":
                         continue
                     hits += 1
                     sname = comp.spec_name(var.name)
-                    taken.setdefault(name, Column(comp.name, sname,
-                                                  view(comp, sname, var, problems), d))
+                    column = Column(comp.name, sname, view(comp, sname, var, problems), d)
+                    (strings if var.type == "String" else taken).setdefault(name, column)
             if hits == 0 and all(c in infos for c in spec.components):
                 problems.append(f"{group.where}: experiment.record: {pattern!r} matches no "
                                 "variable (patterns with * match outputs; plain names any "
                                 "variable, as component.variable)")
-    return list(taken.values())
+    return list(taken.values()), list(strings.values())

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import csv
 import io
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -12,11 +13,17 @@ from cosim.errors import RecordingError
 from cosim.spec.yamlsrc import safe_load
 
 
+def strings_path(csv_path: Path) -> Path:
+    """The change log of a run's String variables, beside its results CSV."""
+    return csv_path.with_name(f"{csv_path.stem}.strings.csv")
+
+
 @dataclass
 class Results:
     time: np.ndarray
     columns: dict[str, np.ndarray]
     meta: dict
+    strings: dict[str, list[tuple[float, str]]] = field(default_factory=dict)  # changes
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.time if name == "time" else self.columns[name]
@@ -54,4 +61,15 @@ def read_results(path: str | Path) -> Results:
     data = data.reshape(-1, len(header))
     side = path.with_suffix(".yaml")
     meta = safe_load(side.read_text(encoding="utf-8"), str(side)) if side.is_file() else {}
-    return Results(data[:, 0], {h: data[:, i] for i, h in enumerate(header) if i}, meta or {})
+    meta = meta or {}
+    strings: dict[str, list[tuple[float, str]]] = {}
+    if isinstance(meta.get("strings"), dict):
+        strings = {n: [] for n in meta["strings"].get("variables", [])}
+        log = strings_path(path)
+        if log.is_file():
+            with open(log, encoding="utf-8", newline="") as f:
+                for row in list(csv.reader(f))[1:]:
+                    if len(row) == 3 and row[1] in strings:
+                        strings[row[1]].append((float(row[0]), row[2]))
+    return Results(data[:, 0], {h: data[:, i] for i, h in enumerate(header) if i}, meta,
+                   strings)

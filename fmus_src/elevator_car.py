@@ -233,8 +233,8 @@ class elevator_car(CosimSlave):
         self._w0 = (ms + mb + mf) * self.gravity  # static rope force minus cable weight
         self._noise = WhiteNoise(self.seed, [self.noise_psd, self.noise_psd_x,
                                              self.noise_psd_y], self.noise_dt)
-        self._rails = Rails(self.rail_file, self.rail_scale_x, self.rail_scale_y,
-                            bool(self.rail_average))
+        self._rails = Rails(self.resource_file(self.rail_file), self.rail_scale_x,
+                            self.rail_scale_y, bool(self.rail_average))
         if self.rail_step:
             self._rails.add_step(self.rail_step_height, self.rail_step, self.rail_step_channel)
         if self.rail_bump:
@@ -325,10 +325,16 @@ class elevator_car(CosimSlave):
             self._dm = self.load_change
             self._discretise()
             self._discretise_lateral()
-        n = max(1, round(dt / self._h))
-        if abs(n * self._h - dt) > 1e-12:
+        # A host that adds its step up (OMSimulator) passes steps off by its float
+        # round-off: 7.6e-12 s at 25 s of 1 ms steps, and a last step of 1.1e-13 s. Up to
+        # 1e-6 of the internal step (1 ns) counts as a whole number of internal steps (that
+        # error does not add up: the host's time is the clock); a step of 0 moves nothing.
+        n = round(dt / self._h)
+        if abs(n * self._h - dt) > 1e-6 * self._h:
             raise ValueError(f"the communication step {dt} s must be a multiple of the car's "
                              f"internal step {self._h} s")
+        if n == 0:
+            return True
         f_s0 = self.rope_force - self.hang_force - self._w0 + self.buffer_force
         f_b0 = -self._dm * g
         x = self._x

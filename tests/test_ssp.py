@@ -3,6 +3,7 @@ master's Jacobi run of the same spec with the same steps."""
 
 from __future__ import annotations
 
+import io
 import subprocess
 import sys
 import zipfile
@@ -39,24 +40,37 @@ def exported(tmp_path_factory):
 
 
 def test_the_package_follows_ssp_and_carries_both_annotations(exported):
+    """Valid against the SSP 1.0 schemas (fmpy's copies); OMSimulator's step in the System's
+    annotations, libcosim's in the DefaultExperiment; no annotation in a component (all
+    step at the base step); String parameters as start values in the component's own FMU
+    copy, the rail file packed inside it with a relative path; the .ssv without them."""
+    from fmpy.ssp.ssd import validate_tree
+    from lxml import etree
+
     _, _, plan, ssp = exported
     with zipfile.ZipFile(ssp) as z:
         names = set(z.namelist())
-        root = ET.fromstring(z.read("SystemStructure.ssd"))
+        ssd = z.read("SystemStructure.ssd")
+        root = ET.fromstring(ssd)
         ssv = {c: ET.fromstring(z.read(f"resources/{c}.ssv")) for c in plan.infos}
-    assert {f"resources/{i.path.name}" for i in plan.infos.values()} <= names
+        validate_tree(etree.fromstring(ssd), "SystemStructureDescription.xsd")
+        for c in plan.infos:
+            validate_tree(etree.fromstring(z.read(f"resources/{c}.ssv")),
+                          "SystemStructureParameterValues.xsd")
+        car_fmu = zipfile.ZipFile(io.BytesIO(z.read("resources/car_elevator_car.fmu")))
+    assert {"resources/elevator_drive.fmu", "resources/car_elevator_car.fmu",
+            "resources/controller_elevator_controller.fmu"} <= names
     assert [_tag(e) for e in root] == ["ssd:System", "ssd:Units", "ssd:DefaultExperiment"]
     assert root.get("version") == "1.0" and root.get("name") == "e1_jacobi"
     system = root.find("ssd:System", NS)
-    assert [_tag(e) for e in system] == ["ssd:Elements", "ssd:Connections"]
+    assert [_tag(e) for e in system] == ["ssd:Elements", "ssd:Connections", "ssd:Annotations"]
+    oms = system.find("ssd:Annotations/ssc:Annotation/oms:Annotations/"
+                      "oms:SimulationInformation/oms:FixedStepMaster", NS)
+    assert float(oms.get("stepSize")) == 0.001
     connectors = {}
     for comp in system.find("ssd:Elements", NS):
-        assert [_tag(e) for e in comp] == ["ssd:Connectors", "ssd:ParameterBindings",
-                                           "ssd:Annotations"]
-        name = comp.get("name")
-        connectors[name] = {c.get("name") for c in comp.find("ssd:Connectors", NS)}
-        hint = comp.find("ssd:Annotations/ssc:Annotation/osp:StepSizeHint", NS)
-        assert float(hint.get("value")) == plan.decimation[name] * 0.001
+        assert [_tag(e) for e in comp] == ["ssd:Connectors", "ssd:ParameterBindings"]
+        connectors[comp.get("name")] = {c.get("name") for c in comp.find("ssd:Connectors", NS)}
     for c in system.find("ssd:Connections", NS):
         assert c.get("startConnector") in connectors[c.get("startElement")]
         assert c.get("endConnector") in connectors[c.get("endElement")]
@@ -64,11 +78,40 @@ def test_the_package_follows_ssp_and_carries_both_annotations(exported):
     algo = root.find("ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation/osp:Algorithm/"
                      "osp:FixedStepAlgorithm", NS)
     assert float(algo.get("baseStepSize")) == 0.001
-    oms = root.find(".//oms:FixedStepMaster", NS)
-    assert float(oms.get("stepSize")) == 0.001
     car = {p.get("name"): p for p in ssv["car"].find("ssv:Parameters", NS)}
     assert float(car["floor_frequency"].find("ssv:Real", NS).get("value")) == 87.0
     assert int(car["seed"].find("ssv:Integer", NS).get("value")) == plan.seeds["car"]
+    assert "rail_file" not in car and "landings" not in {
+        p.get("name") for p in ssv["controller"].find("ssv:Parameters", NS)}
+    md = ET.fromstring(car_fmu.read("modelDescription.xml"))
+    rail = next(v for v in md.iter("ScalarVariable") if v.get("name") == "rail_file")
+    assert rail.find("String").get("start") == "data/rail_file.csv"
+    packed = car_fmu.read("resources/data/rail_file.csv")
+    assert packed == Path(plan.parameters["car"]["rail_file"]).read_bytes()
+
+
+def test_the_package_travels_without_the_files_it_names(tmp_path):
+    """A spec whose rail file is then gone: its package still imports and runs as the
+    original did (the file travels inside the car's FMU copy)."""
+    from cosim.exchange.ssp_import import import_ssp
+
+    rails = tmp_path / "my_rails.csv"
+    rails.write_bytes((SPECS / "rails" / "lab_rails.csv").read_bytes())
+    spec = tmp_path / "mine.yaml"
+    spec.write_text(yaml.safe_dump({
+        "extends": str(SPECS / "elevator1.yaml"), "name": "mine",
+        "components": {"car": {"parameters": {"rail_file": str(rails)}}},
+        "experiment": {"stop": 0.5, "algorithm": "jacobi", "record": [
+            {"variables": ["car.acc_x", "car.acc_y"], "interval": 0.001}]}}))
+    plan = prepare(spec)
+    want = read_results(simulate(plan, tmp_path / "want.csv").csv)
+    ssp = export_ssp(plan, tmp_path / "mine.ssp")
+    rails.unlink()
+    back = import_ssp(ssp, tmp_path / "back.yaml")
+    got = read_results(simulate(back, tmp_path / "got.csv").csv)
+    assert np.abs(want["car.acc_y"]).max() > 0  # the rails excite the car
+    for col in ("car.acc_x", "car.acc_y"):
+        np.testing.assert_array_equal(got[col], want[col])
 
 
 def test_the_elevator_runs_in_libcosim_as_in_our_jacobi_master(exported):

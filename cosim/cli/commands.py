@@ -270,6 +270,11 @@ def cmd_export_ssp(args: argparse.Namespace) -> int:
     out = export_ssp(plan, Path(args.out))
     print(f"wrote {out} (SystemStructure.ssd, {len(plan.infos)} components with their FMUs "
           "and .ssv)")
+    coarse = [c for c, d in plan.decimation.items() if d > 1]
+    if coarse:
+        print(f"note: {', '.join(coarse)} step more coarsely than the base step: libcosim "
+              "reads that (osp:StepSizeHint); OMSimulator refuses annotations in a component "
+              "and cannot open this package")
     return 0
 
 

@@ -4,16 +4,28 @@ OUT.ssp is a zip: SystemStructure.ssd (the system: one Component per FMU with it
 connectors and units, the connections with the unit conversion as a LinearTransformation,
 a ParameterBinding per component to resources/NAME.ssv, and a DefaultExperiment), the FMUs
 under resources/, and the parameter values (after constants and expressions, with each
-component's seed as the master would give it) in the .ssv files. The base step and the
-components' steps go in as annotations: libcosim's (type com.opensimulationplatform:
-osp:FixedStepAlgorithm baseStepSize, osp:StepSizeHint per component) and OMSimulator's
-(type org.openmodelica: oms:SimulationInformation, oms:FixedStepMaster stepSize); ours
-(type org.elevator-cosim) keeps the master's algorithm for `cosim import-ssp`.
-Element order and required attributes follow the SSP 1.0 schema.
+component's seed as the master would give it) in the .ssv files.
+
+Written so that OMSimulator opens it unpatched and libcosim runs it, and valid against the
+SSP 1.0 schemas (fmpy's copies):
+- The base step: libcosim's annotation in the DefaultExperiment (osp:FixedStepAlgorithm
+  baseStepSize), OMSimulator's in the System's own annotations (oms:FixedStepMaster
+  stepSize: OMSimulator reads it there only), our master's algorithm in ours
+  (org.elevator-cosim) for `cosim import-ssp`.
+- No annotations inside a Component (OMSimulator refuses them), except libcosim's
+  osp:StepSizeHint where a component steps more coarsely than the base step (a note says
+  that OMSimulator then cannot open the package).
+- String parameters: OMSimulator reads Real, Integer and Boolean from an .ssv, not String.
+  A component with String parameters gets its own copy of its FMU whose modelDescription
+  carries them as start values (our FMUs start from those; see elevator_fmu_kit), and the
+  .ssv holds the others. A String naming a file (an absolute path that exists) has the file
+  packed into that FMU's resources/ (resources/data/NAME), the value relative to it: the
+  package travels and runs where it is unpacked.
 """
 
 from __future__ import annotations
 
+import io
 import os
 import zipfile
 from pathlib import Path
@@ -52,20 +64,66 @@ def _value_element(value, var_type: str) -> tuple[str, str]:
     return "String", str(value)
 
 
-def parameter_set(plan: Plan, comp: str) -> ET.Element:
-    """The .ssv of one component: its spec parameters and its seed."""
-    spec = plan.spec.components[comp]
-    info = plan.infos[comp]
-    values = dict(plan.parameters.get(comp, {}))  # the FMU's numbers (after mappings)
+def _values(plan: Plan, comp: str) -> dict[str, object]:
+    """A component's parameters as the FMU's numbers (after mappings), with its seed."""
+    values = dict(plan.parameters.get(comp, {}))
     if comp in plan.seeds:
-        values[spec.fmu_name("seed")] = plan.seeds[comp]
+        values[plan.spec.components[comp].fmu_name("seed")] = plan.seeds[comp]
+    return values
+
+
+def string_parameters(plan: Plan, comp: str) -> dict[str, str]:
+    info = plan.infos[comp]
+    return {n: str(v) for n, v in _values(plan, comp).items()
+            if info.variables[n].type == "String"}
+
+
+def parameter_set(plan: Plan, comp: str) -> ET.Element:
+    """The .ssv of one component: its spec parameters and its seed, but the String ones
+    (those travel in the component's FMU copy)."""
+    info = plan.infos[comp]
     root = ET.Element(_q("ssv:ParameterSet"), {"version": "1.0", "name": comp})
     params = _sub(root, "ssv:Parameters")
-    for name, value in values.items():
+    for name, value in _values(plan, comp).items():
+        if info.variables[name].type == "String":
+            continue
         kind, text = _value_element(value, info.variables[name].type)
         p = _sub(params, "ssv:Parameter", name=name)
         _sub(p, f"ssv:{kind}", value=text)
     return root
+
+
+def fmu_with_strings(fmu: Path, strings: dict[str, str]) -> bytes:
+    """A copy of an FMU whose modelDescription has these String start values; a value that
+    names an existing file (absolute) has that file packed at resources/data/ and becomes
+    the relative path data/NAME."""
+    packed, starts = {}, {}
+    for name, value in strings.items():
+        if os.path.isabs(value) and Path(value).is_file():
+            rel = f"data/{name}{Path(value).suffix}"
+            packed[f"resources/{rel}"] = Path(value)
+            value = rel
+        starts[name] = value
+    buf = io.BytesIO()
+    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                data = _with_string_starts(data, starts)
+            if item.filename not in packed:
+                zout.writestr(item, data)
+        for name, path in packed.items():
+            zout.write(path, name)
+    return buf.getvalue()
+
+
+def _with_string_starts(md: bytes, starts: dict[str, str]) -> bytes:
+    root = ET.fromstring(md)
+    for sv in root.iter("ScalarVariable"):
+        typ = sv.find("String")
+        if typ is not None and sv.get("name") in starts:
+            typ.set("start", starts[sv.get("name")])
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
 def system_structure(plan: Plan, sources: dict[str, str]) -> ET.Element:
@@ -92,9 +150,10 @@ def system_structure(plan: Plan, sources: dict[str, str]) -> ET.Element:
                 t.set("unit", var.unit)
         bindings = _sub(el, "ssd:ParameterBindings")
         _sub(bindings, "ssd:ParameterBinding", source=f"resources/{comp}.ssv")
-        notes = _sub(el, "ssd:Annotations")
-        osp = _sub(notes, "ssc:Annotation", type="com.opensimulationplatform")
-        _sub(osp, "osp:StepSizeHint", value=repr(plan.decimation[comp] * exp.step))
+        if plan.decimation[comp] > 1:  # libcosim's; OMSimulator refuses any annotation here
+            notes = _sub(el, "ssd:Annotations")
+            osp = _sub(notes, "ssc:Annotation", type="com.opensimulationplatform")
+            _sub(osp, "osp:StepSizeHint", value=repr(plan.decimation[comp] * exp.step))
     connections = _sub(system, "ssd:Connections")
     for lk in plan.links:
         c = _sub(connections, "ssd:Connection", startElement=lk.src,
@@ -102,15 +161,15 @@ def system_structure(plan: Plan, sources: dict[str, str]) -> ET.Element:
                  endConnector=lk.dst_var.name)
         if lk.gain != 1.0 or lk.offset != 0.0:
             _sub(c, "ssc:LinearTransformation", factor=repr(lk.gain), offset=repr(lk.offset))
+    oms = _sub(_sub(system, "ssd:Annotations"), "ssc:Annotation", type="org.openmodelica")
+    _sub(_sub(_sub(oms, "oms:Annotations"), "oms:SimulationInformation"),
+         "oms:FixedStepMaster", description="oms-ma", stepSize=repr(exp.step))
     _units(root, plan)
     default = _sub(root, "ssd:DefaultExperiment", startTime=repr(exp.start),
                    stopTime=repr(exp.stop))
     notes = _sub(default, "ssd:Annotations")
     osp = _sub(notes, "ssc:Annotation", type="com.opensimulationplatform")
     _sub(_sub(osp, "osp:Algorithm"), "osp:FixedStepAlgorithm", baseStepSize=repr(exp.step))
-    oms = _sub(notes, "ssc:Annotation", type="org.openmodelica")
-    _sub(_sub(oms, "oms:SimulationInformation"), "oms:FixedStepMaster",
-         description="oms-ma", stepSize=repr(exp.step))
     ours = _sub(notes, "ssc:Annotation", type="org.elevator-cosim")
     _sub(ours, "cosim:Master", algorithm=exp.algorithm)
     return root
@@ -148,14 +207,19 @@ def export_ssp(plan: Plan, out: str | Path) -> Path:
     out = Path(out)
     if out.suffix != ".ssp":
         raise UserError(f"{out}: an SSP package is a .ssp file")
-    sources = {comp: f"resources/{info.path.name}" for comp, info in plan.infos.items()}
+    strings = {comp: string_parameters(plan, comp) for comp in plan.infos}
+    sources = {comp: f"resources/{comp}_{info.path.name}" if strings[comp] else
+               f"resources/{info.path.name}" for comp, info in plan.infos.items()}
     tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
     try:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("SystemStructure.ssd", _xml(system_structure(plan, sources)))
-            for source, path in {sources[c]: i.path for c, i in plan.infos.items()}.items():
+            shared = {sources[c]: i.path for c, i in plan.infos.items() if not strings[c]}
+            for source, path in shared.items():
                 z.write(path, source)  # each FMU once, however many components use it
-            for comp in plan.infos:
+            for comp, info in plan.infos.items():
+                if strings[comp]:
+                    z.writestr(sources[comp], fmu_with_strings(info.path, strings[comp]))
                 z.writestr(f"resources/{comp}.ssv", _xml(parameter_set(plan, comp)))
         os.replace(tmp, out)
     finally:

@@ -2,13 +2,16 @@
 
 Travels inside every FMU as a project file, so its package name must be unique in any host.
 `CosimSlave` adds what pythonfmu 0.7.0 leaves out: a unit on every real variable, declared
-output dependencies, outputs with an `initial` attribute, and a rollback that saves the whole
-state (not only the registered variables).
+output dependencies, outputs with an `initial` attribute, a rollback that saves the whole
+state (not only the registered variables), String parameters that start from the FMU's own
+modelDescription.xml (so that a package which sets them there, for a host that cannot set
+Strings, is honoured), and files named relative to the FMU's resources folder.
 """
 
 from __future__ import annotations
 
 import copy
+import os
 from typing import Any
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
@@ -21,7 +24,8 @@ _PAR = Fmi2Causality.parameter
 _IN = Fmi2Causality.input
 _CAUSALITY = {"input": _IN, "output": _OUT, "parameter": _PAR, "local": Fmi2Causality.local}
 # Attributes of Fmi2Slave that are bookkeeping, not model state.
-_NOT_STATE = frozenset({"vars", "log_queue", "instance_name", "resources", "visible", "guid"})
+_NOT_STATE = frozenset({"vars", "log_queue", "instance_name", "resources", "visible", "guid",
+                        "_md_starts"})
 
 
 class CosimSlave(Fmi2Slave):
@@ -72,7 +76,33 @@ class CosimSlave(Fmi2Slave):
 
     def string(self, name: str, causality: str, start: str = "",
                description: str | None = None) -> None:
+        """A String; a parameter starts from the modelDescription's start value where that
+        differs from the declared one (pythonfmu writes the declared one at build time)."""
+        if causality == "parameter":
+            start = self._described_starts().get(name, start)
         self._declare(_String, name, causality, str(start), description, None, False)
+
+    def _described_starts(self) -> dict[str, str]:
+        """The String start values of this FMU's modelDescription.xml (none at build time)."""
+        if not hasattr(self, "_md_starts"):
+            self._md_starts = {}
+            md = os.path.join(os.path.dirname(str(self.resources or "").rstrip("/")),
+                              "modelDescription.xml")
+            if self.resources and os.path.isfile(md):
+                from xml.etree.ElementTree import parse
+
+                for sv in parse(md).getroot().iter("ScalarVariable"):
+                    typ = sv.find("String")
+                    if typ is not None and typ.get("start") is not None:
+                        self._md_starts[sv.get("name")] = typ.get("start")
+        return self._md_starts
+
+    def resource_file(self, path: str) -> str:
+        """A file a parameter names: absolute as given; relative to the FMU's resources
+        folder (where a package puts the files it carries); empty stays empty."""
+        if not path or os.path.isabs(path):
+            return path
+        return os.path.join(str(self.resources), path)
 
     # -- model description ----------------------------------------------------------------
     def to_xml(self, model_options: dict[str, str] | None = None):

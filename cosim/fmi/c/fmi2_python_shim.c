@@ -35,6 +35,8 @@
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <libgen.h>
+#include <pthread.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -158,6 +160,31 @@ static fmi2Component refuse(fmi2String name, const fmi2CallbackFunctions *functi
     return NULL;
 }
 
+/* The host's callbacks, behind a logger of the shim's: pythonfmu passes a NULL category
+ * when a Python exception ends a call (FMI 2.0 wants a string), and hosts that build a
+ * string of it abort (OMSimulator: std::logic_error, SIGABRT). The shim gives "" instead,
+ * and passes the message already formatted. One per instance, freed with it. */
+typedef struct Front {
+    fmi2CallbackFunctions host, ours;
+    fmi2Component component;
+    struct Front *next;
+} Front;
+static Front *fronts = NULL;
+static pthread_mutex_t fronts_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void front_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
+                         fmi2String category, fmi2String message, ...) {
+    Front *f = (Front *)env;
+    char text[8192];
+    va_list args;
+    va_start(args, message);
+    vsnprintf(text, sizeof text, message ? message : "", args);
+    va_end(args);
+    if (f->host.logger)
+        f->host.logger(f->host.componentEnvironment, name ? name : "", status,
+                       category ? category : "", "%s", text);
+}
+
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                               fmi2String resources, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean logging) {
@@ -168,11 +195,36 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
         return refuse(name, functions);
     }
     if (!load()) return refuse(name, functions);
-    return p_fmi2Instantiate(name, type, guid, resources, functions, visible, logging);
+    Front *f = functions ? calloc(1, sizeof *f) : NULL;
+    if (!f) return p_fmi2Instantiate(name, type, guid, resources, functions, visible, logging);
+    f->host = *functions;
+    f->ours = *functions;
+    f->ours.logger = front_logger;
+    f->ours.componentEnvironment = f;
+    f->component = p_fmi2Instantiate(name, type, guid, resources, &f->ours, visible, logging);
+    if (!f->component) {
+        free(f);
+        return NULL;
+    }
+    pthread_mutex_lock(&fronts_lock);
+    f->next = fronts;
+    fronts = f;
+    pthread_mutex_unlock(&fronts_lock);
+    return f->component;
 }
 
 void fmi2FreeInstance(fmi2Component c) {
     if (load() && p_fmi2FreeInstance) p_fmi2FreeInstance(c);
+    pthread_mutex_lock(&fronts_lock);
+    for (Front **at = &fronts; *at; at = &(*at)->next) {
+        if ((*at)->component == c) {
+            Front *gone = *at;
+            *at = gone->next;
+            free(gone);
+            break;
+        }
+    }
+    pthread_mutex_unlock(&fronts_lock);
 }
 
 #define FWD(name, params, args) \

@@ -14,7 +14,7 @@ from cosim.errors import RecordingError
 from cosim.rides.analysis import analyze, kinematics, spectra
 from cosim.rides.recording import Ride, read_ride
 from cosim.rides.signal import peak_to_peak
-from cosim.rides.weighting import analog_response, sos
+from cosim.rides.weighting import analog_h, analog_response, weight
 
 REAL = Path(__file__).resolve().parent / "fixtures" / "real-rides"  # with their licences
 
@@ -55,17 +55,41 @@ def test_filters_against_their_definitions(fs):
         _, h = sosfreqz(butter(4, fc, fs=fs, output="sos"), worN=[fc, fc / 4], fs=fs)
         assert 20 * np.log10(abs(h[0])) == pytest.approx(-3.0103, abs=0.01)
         assert abs(h[1]) == pytest.approx(1.0, abs=1e-4)
-    # ISO 2631-1 weightings: against the analogue definition, and the standard's
-    # tabulated factors (Table 3) at band centres
-    table = {"Wk": {1.0: 0.482, 2.0: 0.531, 4.0: 0.967, 8.0: 1.036, 16.0: 0.768, 31.5: 0.405},
-             "Wd": {1.0: 1.011, 2.0: 0.890, 4.0: 0.512, 8.0: 0.253, 16.0: 0.125, 31.5: 0.0631}}
-    for name, rows in table.items():
-        f = np.array(sorted(rows))
-        _, h = sosfreqz(sos(name, fs), worN=f, fs=fs)
-        ana = analog_response(name, f)
-        np.testing.assert_allclose(ana, [rows[x] for x in f], rtol=0.01)
-        band = f <= fs / 10
-        np.testing.assert_allclose(np.abs(h)[band], ana[band], rtol=0.02)
+    # the analogue ISO 2631-1 weightings against the standard's Table 3 at band centres
+    for name, col in (("Wk", 0), ("Wd", 1)):
+        f = np.array(sorted(TABLE3))
+        np.testing.assert_allclose(analog_response(name, f),
+                                   [TABLE3[x][col] / 1000 for x in f], rtol=0.01)
+
+
+# ISO 2631-1:1997 Table 3, principal weightings x 1000: Hz -> (Wk, Wd)
+TABLE3 = {0.5: (418, 853), 0.63: (459, 944), 0.8: (477, 992), 1: (482, 1011),
+          1.25: (484, 1008), 1.6: (494, 968), 2: (531, 890), 2.5: (631, 776),
+          3.15: (804, 642), 4: (967, 512), 5: (1039, 409), 6.3: (1054, 323), 8: (1036, 253),
+          10: (988, 202), 12.5: (902, 161), 16: (768, 125), 20: (636, 100), 25: (513, 80),
+          31.5: (405, 63.2), 40: (314, 49.4), 50: (246, 38.8), 63: (186, 29.5),
+          80: (132, 21.1), 100: (88.7, 14.1), 125: (54, 8.63), 160: (28.5, 4.55),
+          200: (15.2, 2.43), 250: (7.9, 1.26), 315: (3.98, 0.64), 400: (1.95, 0.31)}
+
+
+@pytest.mark.parametrize("fs", [100.0, 200.0, 256.0, 1000.0])
+def test_the_weighting_matches_table_3_up_to_0_4_fs(fs):
+    """A sine through `weight` comes out with the Table 3 factor (RMS ratio after the
+    start-up) within 2 % at every band centre up to 0.4 fs, at a phone's 100 Hz as at an
+    analyser's 1 kHz; and with the analogue filter's phase (within 1 degree): the analogue
+    weighting applied to the band-limited signal the samples stand for."""
+    t = np.arange(0, 40, 1 / fs)
+    settled = t > 15  # the 0.4 Hz band limit has settled (decay exp(-1.78 t))
+    for name, col in (("Wk", 0), ("Wd", 1)):
+        for f, row in TABLE3.items():
+            if f > 0.4 * fs:
+                continue
+            y = weight(np.sin(2 * np.pi * f * t), name, fs)
+            basis = np.column_stack([np.sin(2 * np.pi * f * t), np.cos(2 * np.pi * f * t)])
+            (a, b), *_ = np.linalg.lstsq(basis[settled], y[settled], rcond=None)
+            assert np.hypot(a, b) == pytest.approx(row[col] / 1000, rel=0.02), (name, f)
+            phase = np.degrees(np.angle(analog_h(name, np.array([f]))[0]))
+            assert np.degrees(np.arctan2(b, a)) == pytest.approx(phase, abs=1.0), (name, f)
 
 
 def test_spectral_line_within_a_tenth_of_a_hertz():

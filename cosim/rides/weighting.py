@@ -5,13 +5,21 @@ at f1, low pass at f2, Q = 1/sqrt 2), acceleration-velocity transition Ht and up
     Hh = s² / (s² + w1 s / Q1 + w1²)          Hl = w2² / (s² + w2 s / Q1 + w2²)
     Ht = (1 + s / w3) / (1 + s / (Q4 w4) + s² / w4²)
     Hs = (1 + s / (Q5 w5) + s² / w5²) / (1 + s / (Q6 w6) + s² / w6²) * (w5 / w6)²
-and discretised by the bilinear transform, each pole pair pre-warped at its own frequency.
+
+`weight` applies it in the frequency domain: the signal (its mean removed, zero-padded so
+the filter's response dies out before it wraps) is multiplied by the analogue H(j 2 pi f) at
+every FFT bin, magnitude and phase, so the weighting is the standard's at every frequency up
+to Nyquist and at any sample rate (a phone's 100 Hz included): the analogue filter applied
+to the band-limited signal the samples stand for (an impulse, which has content up to
+Nyquist, shows a small precursor: at 100 Hz Wk is still 0.25 at Nyquist). The bilinear
+transform (`sos`, kept for comparison) bends the response near Nyquist: Wk at 256 Hz was
+25 % low at 80 Hz, at 100 Hz 23 % high at 31.5 Hz, even pre-warped.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import bilinear_zpk, sosfilt, zpk2sos
+from scipy.signal import bilinear_zpk, zpk2sos
 
 # (f1, f2, f3, f4, Q4, f5, Q5, f6, Q6): ISO 2631-1 Table A.2
 PARAMETERS = {
@@ -23,6 +31,11 @@ _Q1 = 1.0 / np.sqrt(2.0)
 
 def analog_response(name: str, f: np.ndarray) -> np.ndarray:
     """|H(j 2 pi f)| of the analogue weighting."""
+    return np.abs(analog_h(name, f))
+
+
+def analog_h(name: str, f: np.ndarray) -> np.ndarray:
+    """H(j 2 pi f) of the analogue weighting (complex)."""
     f1, f2, f3, f4, q4, f5, q5, f6, q6 = PARAMETERS[name]
     s = 2j * np.pi * np.asarray(f, float)
     w = 2 * np.pi
@@ -32,7 +45,7 @@ def analog_response(name: str, f: np.ndarray) -> np.ndarray:
     if f5 is not None:
         h = h * (1 + s / (q5 * w * f5) + s ** 2 / (w * f5) ** 2) \
             / (1 + s / (q6 * w * f6) + s ** 2 / (w * f6) ** 2) * (f5 / f6) ** 2
-    return np.abs(h)
+    return h
 
 
 def _pair(f0: float, q: float, fs: float) -> np.ndarray:
@@ -67,6 +80,19 @@ def sos(name: str, fs: float) -> np.ndarray:
     return sections
 
 
+SETTLE_S = 20.0  # s of zero padding: the 0.4 Hz band limit (Q 0.71) decays as
+# exp(-1.78 t): below 1e-15 of its peak after 20 s, so nothing wraps round into the start
+
+
 def weight(x: np.ndarray, name: str, fs: float) -> np.ndarray:
-    """Apply the weighting (causal, as a ride analyser does)."""
-    return sosfilt(sos(name, fs), x)
+    """Apply the weighting (causal, as a ride analyser does), in the frequency domain."""
+    x = np.asarray(x, float)
+    n = len(x)
+    if n == 0:
+        return x.copy()
+    from scipy.fft import irfft, next_fast_len, rfft, rfftfreq
+
+    m = next_fast_len(n + int(SETTLE_S * fs), real=True)
+    spectrum = rfft(x - np.mean(x), m)
+    spectrum *= analog_h(name, rfftfreq(m, 1.0 / fs))
+    return irfft(spectrum, m)[:n]

@@ -231,3 +231,81 @@ def test_phyphox_export_without_sidecar(tmp_path):
     assert any("phyphox" in w for w in ride.warnings)
     assert kinematics(ride)["figures"]["travel_m"] == pytest.approx(
         kinematics(read_ride(REAL / "furnas_down.csv"))["figures"]["travel_m"], rel=1e-9)
+
+
+def test_the_iso_18738_summary_of_a_ride_of_known_figures():
+    """An analytic S-curve (a 0.8 m/s², j 1.0 m/s³, v 1.6 m/s) with known vibration: on x a
+    6 Hz sine over the whole ride, 20 mg, under 5 % of its cycles at 40 mg (smooth
+    envelopes: no weighting transient); on z a 5 Hz sine of 30 mg inside the constant-speed
+    zone; a sound level of 50 dB(A), 60 in 3 % of the
+    constant-speed zone. Each figure against its closed form: p2p = 2 A |W(f)| (Table 3:
+    the analogue weighting, which matches Table 3 to 0.3 %), A95 of the x
+    pairs the 20 mg ones, the motion figures the S-curve's."""
+    ride, edges, (v, a, j, d) = _s_curve_ride(noise=0.0, fs=500.0)
+    t = ride.t
+    def bump(t0, t1, ramp):  # 1 from t0 to t1, raised-cosine ramps: no weighting transient
+        return np.clip(np.minimum(t - t0 + ramp, t1 - t + ramp) / ramp, 0, 1) ** 2 * (
+            3 - 2 * np.clip(np.minimum(t - t0 + ramp, t1 - t + ramp) / ramp, 0, 1))
+
+    amp_x = (20.0 * bump(edges[0] + 0.5, edges[-1] - 0.5, 0.5)
+             + 20.0 * bump(edges[3] + 1.0, edges[3] + 1.3, 0.25)) * 9.80665e-3
+    ride.channels["acc_x"] = amp_x * np.sin(2 * np.pi * 6.0 * t)
+    # z: 30 mg at 5 Hz from 3 s into the constant speed (the weighted tail of the jerk-out,
+    # 7 mg and decaying as the 0.4 Hz band limit does, has gone by then)
+    ride.channels["acc_z"] = ride["acc_z"] + 30 * 9.80665e-3 * np.sin(
+        2 * np.pi * 5.0 * t) * bump(edges[3] + 3.5, edges[4] - 3.5, 0.5)
+    loud = (t > edges[3] + 2.0) & (t < edges[3] + 2.0 + 0.03 * (edges[4] - edges[3]))
+    ride.channels["sound_dba"] = np.where(loud, 60.0, 50.0)
+    iso = analyze(ride)["iso18738"]
+    wd, wk = analog_response("Wd", np.array([6.0]))[0], analog_response("Wk", np.array([5.0]))[0]
+    assert iso["horizontal_x"]["max_mg"] == pytest.approx(2 * 40 * wd, rel=0.03)
+    assert iso["horizontal_x"]["a95_mg"] == pytest.approx(2 * 20 * wd, rel=0.03)
+    assert iso["vertical_z"]["max_mg"] == pytest.approx(2 * 30 * wk, rel=0.03)
+    assert iso["max_acceleration_m_s2"] == pytest.approx(a, rel=0.01)
+    assert iso["a95_acceleration_m_s2"] == pytest.approx(a, rel=0.01)
+    assert iso["max_deceleration_m_s2"] == pytest.approx(a, rel=0.01)
+    assert iso["max_jerk_m_s3"] == pytest.approx(j, rel=0.02)
+    assert iso["v_max_m_s"] == pytest.approx(v, rel=0.01)
+    assert iso["sound_dba"] == {"max_dba": 60.0, "a95_dba": 50.0}
+    zone = iso["zones_s"]["constant_speed"]
+    assert zone[0] == pytest.approx(edges[3], abs=0.1) and zone[1] == pytest.approx(
+        edges[4], abs=0.1)
+
+
+def test_phases_follow_each_other_without_overlap():
+    ride, _, _ = _s_curve_ride()
+    phases = list(kinematics(ride)["phases"].values())
+    for (a0, a1), (b0, b1) in zip(phases, phases[1:]):
+        assert a0 <= a1 == b0 <= b1
+
+
+def test_a_cut_off_eva_export_names_its_line(tmp_path):
+    p = tmp_path / "cut.txt"
+    p.write_text("EVIMP1\n100\n" + "1 2 3 45\n" * 50 + "1 2\n")
+    with pytest.raises(RecordingError, match=r"cut\.txt:53: 2 of the 4 values 'x y z dB\(A\)'"):
+        read_ride(p)
+    p.write_text("EVIMP1\n100\n" + "".join(f"0 0 {i % 7} {50 + i % 3}\n" for i in range(400)))
+    ride = read_ride(p)
+    assert ride.has("sound_dba") and ride["sound_dba"].max() == 52.0
+
+
+def test_missing_rows_are_reported_and_refused_beyond_five_percent(tmp_path):
+    def csv(bad: int) -> str:
+        rows = [f"{i / 100:.2f},{'' if i < bad else 0.01},{'' if i < bad else 0},"
+                f"{'nan' if i < bad else 0}" for i in range(1, 401)]
+        return "time,acc_x,acc_y,acc_z\n" + "\n".join(rows) + "\n"
+
+    side = "run: {direction: none}\nsensor: {gravity_included: false}\n"
+    ride = read_ride(_write(tmp_path, csv(11), side, "some"))
+    assert any("10 rows (2.5 %) lack an acceleration sample" in w for w in ride.warnings)
+    with pytest.raises(RecordingError, match=r"41 of 400 rows \(10\.2 %\).*more than 5 %"):
+        read_ride(_write(tmp_path, csv(42), side, "many"))
+
+
+def test_a_sensor_that_turned_reports_no_kinematics(tmp_path):
+    """The phone ride whose sensor turned by 42 degrees: no speed, acceleration, jerk or
+    travel in metrics.json (they came out 5.7 m/s, 10.2 m/s² for a 4 m/s elevator)."""
+    m = analyze(read_ride(REAL / "jentower_up.csv"))
+    assert m["kinematics"]["valid"] is False and "turned by 42°" in m["kinematics"]["reason"]
+    assert m["kinematics"]["max_speed_m_s"] is None
+    assert m["iso18738"]["v_max_m_s"] is None and m["iso18738"]["max_jerk_m_s3"] is None

@@ -7,9 +7,10 @@ boundaries (a boxcar-smoothed pulse crosses half its height where the true pulse
 ends). Without a velocity channel, velocity is integrated from the acceleration with the
 bias taken at standstill and brought back to zero at both ends (zero-velocity updates).
 
-Vibration uses two filter settings, named in every output: `thesis` (4th-order Butterworth
-low pass, zero phase: 12 Hz lateral, 80 Hz vertical) and `iso18738` (ISO 2631-1 weighting:
-Wd on x and y, Wk on z).
+Vibration uses two filter settings, named in every output: `thesis` (a 4th-order
+Butterworth low pass run forward and backward: -6 dB at the cut-off, 8th order in effect, no
+phase shift; 12 Hz lateral, 80 Hz vertical) and `iso18738` (ISO 2631-1 weighting: Wd on x
+and y, Wk on z). The ISO 18738-1 summary an engineer reports is `cosim.rides.iso18738`.
 """
 
 from __future__ import annotations
@@ -23,9 +24,10 @@ from cosim.rides.weighting import weight
 
 AXES = ("acc_x", "acc_y", "acc_z")
 FILTERS = {
-    "thesis": "4th-order Butterworth low pass, forward and backward: 12 Hz on x and y, "
-              "80 Hz on z (thesis 4.1)",
-    "iso18738": "ISO 2631-1 frequency weighting: Wd on x and y, Wk on z (ISO 18738 practice)",
+    "thesis": "4th-order Butterworth low pass run forward and backward (thesis 4.1): 12 Hz on "
+              "x and y, 80 Hz on z; -6 dB at the cut-off, 8th order in effect, no phase shift",
+    "iso18738": "ISO 2631-1 frequency weighting (frequency domain, the standard's response at "
+                "every frequency): Wd on x and y, Wk on z (ISO 18738-1)",
 }
 PHASES = ("standstill_before", "jerk_in", "constant_acceleration", "jerk_out",
           "constant_speed", "deceleration", "levelling", "standstill_after")
@@ -135,18 +137,27 @@ def kinematics(ride: Ride) -> dict:
     else:
         x = np.concatenate(([0.0], np.cumsum(0.5 * (v[1:] + v[:-1])) / fs))
     sgn = 1.0 if (x[-1] - x[0]) >= 0 else -1.0
+    # phases follow each other without overlap: the standstill ends where the motion or
+    # the first jerk phase starts, whichever is first; it resumes where levelling ends
     bounds = {"standstill_before": (float(t[0]), t_start)}
+    zones = {"motion": (t_start, t_stop)}
+    after = t_stop
     if len(pulses) >= 4:
         (a0, a1), (b0, b1), (c0, c1), (d0, d1) = pulses[:4]
-        bounds.update(jerk_in=(a0, a1), constant_acceleration=(a1, b0), jerk_out=(b0, b1),
-                      constant_speed=(b1, c0), deceleration=(c0, d1),
-                      levelling=(d1, max(d1, t_stop)))
-    bounds["standstill_after"] = (t_stop, float(t[-1]))
+        bounds["standstill_before"] = (float(t[0]), min(t_start, a0))
+        after = max(d1, t_stop)
+        bounds.update(jerk_in=(min(t_start, a0), a1), constant_acceleration=(a1, b0),
+                      jerk_out=(b0, b1), constant_speed=(b1, c0), deceleration=(c0, d1),
+                      levelling=(d1, after))
+        zones.update(constant_acceleration=(a1, b0), constant_speed=(b1, c0),
+                     constant_deceleration=(c1, d0))
+    bounds["standstill_after"] = (after, float(t[-1]))
     ride_mask = (t >= t_start) & (t <= t_stop)
     mid = 0.5 * (t_start + t_stop)
     acc = sgn * a10
     return {
-        "phases": bounds, "velocity": v, "position": x, "velocity_source": source,
+        "phases": bounds, "zones": zones, "velocity": v, "position": x,
+        "velocity_source": source, "acceleration_10hz": acc, "jerk": jerk,
         "warnings": warnings,
         "figures": {
             "start_s": t_start, "stop_s": t_stop, "ride_time_s": t_stop - t_start,
@@ -175,7 +186,9 @@ def vibration(ride: Ride, phases: dict, position: np.ndarray) -> dict:
                 out[setting][axis][phase] = {
                     "max_p2p_m_s2": pp.max, "max_p2p_mg": pp.max / G_MG,
                     "a95_p2p_m_s2": pp.a95, "a95_p2p_mg": pp.a95 / G_MG,
-                    "rms_m_s2": float(np.std(y[m])), "rms_mg": float(np.std(y[m]) / G_MG),
+                    "rms_m_s2": float(np.sqrt(np.mean(y[m] ** 2))),
+                    "rms_mg": float(np.sqrt(np.mean(y[m] ** 2)) / G_MG),
+                    "std_mg": float(np.std(y[m]) / G_MG),  # about the phase's mean
                     "max_p2p_time_s": pp.time,
                     "max_p2p_height_m": float(np.interp(pp.time, t, position)),
                 }
@@ -260,12 +273,19 @@ def analyze(ride: Ride, spec=None, landings: list[float] | None = None) -> dict:
     vib = vibration(ride, kin["phases"], kin["position"])
     window = kin["phases"].get("constant_speed", (figs["start_s"], figs["stop_s"]))
     lines = expected_lines(spec, figs["max_speed_m_s"])
+    from cosim.rides.iso18738 import summary
+
+    iso = summary(ride, kin)
+    if ride.invalid.get("kinematics"):  # a sensor that turned: not figures to report
+        figs = {"valid": False, "reason": ride.invalid["kinematics"],
+                **{k: None for k in figs}}
     return {
         "source": ride.source, "direction": ride.direction, "sample_rate_hz": ride.fs,
         "duration_s": float(ride.t[-1]), "warnings": ride.warnings + kin["warnings"],
         "velocity_source": kin["velocity_source"],
         "phases_s": {k: list(v) for k, v in kin["phases"].items()},
-        "kinematics": figs, "filters": FILTERS, "vibration": vib,
+        "kinematics": figs, "iso18738": iso, "filters": FILTERS, "vibration": vib,
+        "zones_s": {k: list(v) for k, v in kin["zones"].items()},
         "spectra": spectra(ride, window, lines),
         "units": {"p2p, rms": "m/s² and mg (1 mg = 9.80665e-3 m/s²)", "time": "s",
                   "height": "m", "psd": "(m/s²)²/Hz"},

@@ -23,9 +23,16 @@ from cosim.spec.units import UnitError, conversion, parse_unit
 from cosim.spec.yamlsrc import safe_load
 
 CHANNELS = ("acc_x", "acc_y", "acc_z", "position", "velocity", "motor_torque", "motor_speed",
-            "motor_current_q")
+            "motor_current_q", "sound_dba")
 SI = {"time": "s", "acc_x": "m/s2", "acc_y": "m/s2", "acc_z": "m/s2", "position": "m",
-      "velocity": "m/s", "motor_torque": "N.m", "motor_speed": "rad/s", "motor_current_q": "A"}
+      "velocity": "m/s", "motor_torque": "N.m", "motor_speed": "rad/s", "motor_current_q": "A",
+      "sound_dba": "1"}  # sound: the A-weighted level in dB(A), as the instrument gives it
+MAX_MISSING = 0.05  # share of rows without an acceleration sample beyond which a recording
+# is refused: interpolation would then invent more than one sample in twenty, and a
+# half-cycle's peak (the p2p measures) is as often an invented one as not
+TURNED_DEG = 5.0  # gravity directions at start and end further apart: the sensor turned in
+# the ride, its axes are not the car's throughout, and the kinematics integrated from them
+# are not the car's (a phone turned by 42 degrees gave 5.7 m/s for a 4 m/s elevator)
 OUR_COLUMNS = {"car.acc_x": "acc_x", "car.acc_y": "acc_y", "car.acc_z": "acc_z",
                "car.position": "position", "car.velocity": "velocity",
                "drive.torque": "motor_torque", "hoisting.sheave_speed": "motor_speed",
@@ -44,6 +51,7 @@ class Ride:
     meta: dict = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
     gaps: list[tuple[float, float]] = field(default_factory=list)  # filled stretches > 0.5 s
+    invalid: dict[str, str] = field(default_factory=dict)  # what cannot be reported, and why
 
     @property
     def fs(self) -> float:
@@ -110,8 +118,22 @@ def _uniform(t: np.ndarray, data: dict[str, np.ndarray], where: str, warnings: l
         i = int(np.argmax(dt <= 0))
         raise RecordingError(f"{where}: time must increase strictly (row {i + 2}: "
                              f"{t[i + 1]!r} after {t[i]!r})")
-    rows_with_acc = np.isfinite(np.column_stack([data[c] for c in ("acc_x", "acc_y", "acc_z")
-                                                 ])).any(axis=1)
+    acc = np.column_stack([data[c] for c in ("acc_x", "acc_y", "acc_z")])
+    rows_with_acc = np.isfinite(acc).any(axis=1)
+    missing = ~rows_with_acc  # rows with no acceleration at all (a row that carries only
+    # the channels that updated, as a phone's asynchronous export does, is not missing)
+    if missing.any():
+        share = float(missing.mean())
+        first = float(t[np.argmax(missing)])
+        if share > MAX_MISSING:
+            raise RecordingError(f"{where}: {int(missing.sum())} of {len(t)} rows "
+                                 f"({100 * share:.1f} %) lack an acceleration sample (first "
+                                 f"at {first:.3f} s): more than {100 * MAX_MISSING:.0f} % "
+                                 "cannot be filled honestly; cut the recording to its good "
+                                 "part")
+        warnings.append(f"{where}: {int(missing.sum())} rows ({100 * share:.1f} %) lack an "
+                        f"acceleration sample (first at {first:.3f} s); filled by linear "
+                        "interpolation")
     tt = t[rows_with_acc]
     step = float(np.median(np.diff(tt)))
     gaps = np.flatnonzero(np.diff(tt) > 3 * step)
@@ -138,7 +160,8 @@ def _uniform(t: np.ndarray, data: dict[str, np.ndarray], where: str, warnings: l
     return grid, out
 
 
-def _level(t: np.ndarray, acc: np.ndarray, where: str, warnings: list[str]) -> np.ndarray:
+def _level(t: np.ndarray, acc: np.ndarray, where: str, warnings: list[str],
+           invalid: dict[str, str]) -> np.ndarray:
     """Remove gravity measured at rest, rotating the gravity direction onto +z."""
     n = max(3, min(len(t) // 10, int(round(1.0 / (t[1] - t[0])))))
     g_start, g_end = acc[:n].mean(axis=0), acc[-n:].mean(axis=0)
@@ -149,9 +172,12 @@ def _level(t: np.ndarray, acc: np.ndarray, where: str, warnings: list[str]) -> n
     angle = np.degrees(np.arccos(np.clip(np.dot(g_start, g_end) /
                                          (np.linalg.norm(g_start) * np.linalg.norm(g_end)),
                                          -1, 1)))
-    if angle > 5:
+    if angle > TURNED_DEG:
         warnings.append(f"{where}: the sensor turned during the ride (gravity direction "
                         f"{angle:.0f}° apart at start and end): levelled from the start only")
+        invalid["kinematics"] = (f"the sensor turned by {angle:.0f}° during the ride: speed, "
+                                 "acceleration, jerk and travel integrated from its axes are "
+                                 "not the car's")
     u = g_start / mag
     tilt = np.degrees(np.arccos(np.clip(u[2], -1, 1)))
     if tilt > 2:
@@ -197,12 +223,13 @@ def _finish(t, data, direction, gravity, source, meta, warnings, where) -> Ride:
     long_gaps: list = []
     t, ch = _uniform(np.asarray(t, float), data, where, warnings, long_gaps)
     acc = np.column_stack([ch["acc_x"], ch["acc_y"], ch["acc_z"]])
+    invalid: dict[str, str] = {}
     if gravity:
-        acc = _level(t, acc, where, warnings)
+        acc = _level(t, acc, where, warnings, invalid)
     ch["acc_x"], ch["acc_y"], ch["acc_z"] = acc[:, 0], acc[:, 1], acc[:, 2]
     if direction not in ("up", "down", "none"):
         raise RecordingError(f"{where}: run.direction: {direction!r} (valid: up, down, none)")
-    return Ride(t - t[0], ch, direction, source, meta, warnings, long_gaps)
+    return Ride(t - t[0], ch, direction, source, meta, warnings, long_gaps, invalid)
 
 
 def _read_measured(path: Path, side: dict) -> Ride:
@@ -245,6 +272,8 @@ def _read_measured(path: Path, side: dict) -> Ride:
         warnings.append(f"{where}: sensor.gravity_included not given: taken from the signal")
     t = data.pop("time")
     keep = np.isfinite(t)
+    if not keep.all():
+        warnings.append(f"{where}: {int((~keep).sum())} rows without a time value: dropped")
     t = t[keep]
     data = {k: v[keep] for k, v in data.items()}
     gravity = sensor.get("gravity_included")
@@ -304,18 +333,28 @@ def _read_eva(path: Path) -> Ride:
     except (IndexError, ValueError):
         raise RecordingError(f"{path}:2: the EVA export's second line must be the sample "
                              "rate in Hz") from None
-    rows = []
+    rows, width = [], None
     for n, line in enumerate(lines[2:], 3):
         if line.strip():
+            cells = line.split()
+            width = width or (4 if len(cells) >= 4 else 3)  # x y z [dB(A)], as the first
+            if len(cells) < width:
+                raise RecordingError(f"{path}:{n}: {len(cells)} of the {width} values 'x y z"
+                                     f"{' dB(A)' if width == 4 else ''}' (the file cut off "
+                                     "mid-line?)")
             try:
-                rows.append([float(x) for x in line.split()[:3]])
+                rows.append([float(x) for x in cells[:width]])
             except ValueError:
-                raise RecordingError(f"{path}:{n}: expected 'x y z dB(A)' numbers") from None
+                raise RecordingError(f"{path}:{n}: expected 'x y z dB(A)' numbers, got "
+                                     f"{line.strip()[:40]!r}") from None
     if len(rows) < 2:
         raise RecordingError(f"{path}: no samples")
-    a = np.array(rows) * 1e-3 * G  # mg -> m/s²
+    rows = np.array(rows)
+    a = rows[:, :3] * 1e-3 * G  # mg -> m/s²
     t = np.arange(len(a)) / rate
     data = {"acc_x": a[:, 0], "acc_y": a[:, 1], "acc_z": a[:, 2]}
+    if rows.shape[1] == 4:
+        data["sound_dba"] = rows[:, 3]
     ride = _finish(t, data, "none", False, "measured (EVA)", {"rate_hz": rate}, [], str(path))
     ride.direction = _direction_from_signal(ride)
     return ride

@@ -14,12 +14,19 @@ from cosim.spec.rides import landings_of
 def table(label: str, m: dict) -> list[str]:
     k = m["kinematics"]
     lines = [f"{label}: {m['source']} ride {m['direction']}, {m['sample_rate_hz']:.0f} Hz, "
-             f"{m['duration_s']:.1f} s",
-             f"  travel {k['travel_m']:.2f} m in {k['ride_time_s']:.2f} s; max speed "
-             f"{k['max_speed_m_s']:.3f} m/s, acc {k['max_acceleration_m_s2']:.3f}, dec "
-             f"{k['max_deceleration_m_s2']:.3f} m/s², jerk {k['max_jerk_m_s3']:.3f} m/s³"
-             + (f"; levelling {1000 * k['levelling_error_m']:+.1f} mm"
-                if "levelling_error_m" in k else "")]
+             f"{m['duration_s']:.1f} s"]
+    if k.get("valid", True):
+        lines.append(
+            f"  travel {k['travel_m']:.2f} m in {k['ride_time_s']:.2f} s; max speed "
+            f"{k['max_speed_m_s']:.3f} m/s, acc {k['max_acceleration_m_s2']:.3f}, dec "
+            f"{k['max_deceleration_m_s2']:.3f} m/s², jerk {k['max_jerk_m_s3']:.3f} m/s³"
+            + (f"; levelling {1000 * k['levelling_error_m']:+.1f} mm"
+               if k.get("levelling_error_m") is not None else ""))
+    else:
+        lines.append(f"  kinematics not reported: {k['reason']}")
+    from cosim.rides.iso18738 import table as iso_table
+
+    lines += iso_table(m["iso18738"])
     for setting in FILTERS:
         lines.append(f"  max p2p [mg], {setting} filter:")
         head = "    " + f"{'phase':22}" + "".join(f"{a:>10}" for a in AXES)

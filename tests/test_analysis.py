@@ -250,8 +250,8 @@ def test_the_iso_18738_summary_of_a_ride_of_known_figures():
     amp_x = (20.0 * bump(edges[0] + 0.5, edges[-1] - 0.5, 0.5)
              + 20.0 * bump(edges[3] + 1.0, edges[3] + 1.3, 0.25)) * 9.80665e-3
     ride.channels["acc_x"] = amp_x * np.sin(2 * np.pi * 6.0 * t)
-    # z: 30 mg at 5 Hz from 3 s into the constant speed (the weighted tail of the jerk-out,
-    # 7 mg and decaying as the 0.4 Hz band limit does, has gone by then)
+    # z: 30 mg at 5 Hz from 3 s into the constant speed (the vertical figure starts 2 s into
+    # it: the weighted tail of the jerk-out, 7 mg, has decayed by then)
     ride.channels["acc_z"] = ride["acc_z"] + 30 * 9.80665e-3 * np.sin(
         2 * np.pi * 5.0 * t) * bump(edges[3] + 3.5, edges[4] - 3.5, 0.5)
     loud = (t > edges[3] + 2.0) & (t < edges[3] + 2.0 + 0.03 * (edges[4] - edges[3]))
@@ -270,6 +270,9 @@ def test_the_iso_18738_summary_of_a_ride_of_known_figures():
     zone = iso["zones_s"]["constant_speed"]
     assert zone[0] == pytest.approx(edges[3], abs=0.1) and zone[1] == pytest.approx(
         edges[4], abs=0.1)
+    assert iso["zones_s"]["vertical_vibration"] == [zone[0] + 2.0, zone[1]]
+    quiet, _, _ = _s_curve_ride(noise=0.0, fs=500.0)  # the S-curve alone: no vibration
+    assert analyze(quiet)["iso18738"]["vertical_z"]["max_mg"] < 0.5
 
 
 def test_phases_follow_each_other_without_overlap():
@@ -309,3 +312,26 @@ def test_a_sensor_that_turned_reports_no_kinematics(tmp_path):
     assert m["kinematics"]["valid"] is False and "turned by 42°" in m["kinematics"]["reason"]
     assert m["kinematics"]["max_speed_m_s"] is None
     assert m["iso18738"]["v_max_m_s"] is None and m["iso18738"]["max_jerk_m_s3"] is None
+
+
+def test_the_ride_pages_read_well_in_a_browser(tmp_path):
+    """`cosim analyze` of two real rides: report.html compares them (2 figures), each ride
+    has its page (3 figures); in headless Chromium every figure loads and nothing reaches
+    past the page's width. The probe itself sees a broken image and an overflow."""
+    from browser import assert_reads_well, seen
+
+    from cosim.cli.main import main
+
+    out = tmp_path / "an"
+    assert main(["analyze", str(REAL / "furnas_up.csv"), str(REAL / "furnas_down.csv"),
+                 "--spec", "system_specs/elevator1.yaml", "--out", str(out)]) == 0
+    page = (out / "report.html").read_text()
+    assert "ISO 18738-1" in page and "furnas_up - furnas_down" in page
+    assert_reads_well(out / "report.html", images=2)
+    for name in ("furnas_up", "furnas_down"):
+        assert_reads_well(out / f"report_{name}.html", images=3)
+    bad = tmp_path / "bad.html"
+    bad.write_text("<html><body><img src='missing.png'><pre>" + "x" * 400 + "</pre>"
+                   "</body></html>")
+    got = seen(bad)
+    assert got["broken"] == 1 and got["wide"] >= 1 and got["scroll"]

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from browser import assert_reads_well
 from elevator_helpers import SPECS
 from scipy.signal import iirpeak, lfilter
 
@@ -113,6 +114,7 @@ def test_a_slot_ripple_is_found_fitted_and_checked(recordings, tmp_path):
     assert (tmp_path / "diagnosis.json").is_file()
     page = (tmp_path / "report.html").read_text()
     assert "slot_torque_ripple" in page and page.count("data:image/png;base64") == 3
+    assert_reads_well(tmp_path / "report.html", images=3)  # as a person sees it
 
 
 def test_two_effects_at_once_are_found_and_fitted_together(recordings, tmp_path):

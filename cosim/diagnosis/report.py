@@ -146,13 +146,13 @@ def _html(d: Diagnosis, result: DiagnosisResult, figures: bool) -> str:
                            for t, b in _figures(d, result))
         except ImportError:
             imgs = "<p>(figures need matplotlib: the `figures` extra)</p>"
-    return (f"<!doctype html><html><head><meta charset='utf-8'><title>diagnosis</title>"
-            f"<style>body{{font-family:sans-serif;max-width:1100px;margin:auto}}"
-            f"td,th{{padding:2px 8px;border-bottom:1px solid #ddd}}</style></head><body>"
-            f"<h1>Diagnosis: {html.escape(result.verdict)}</h1>"
-            f"<p>{html.escape(result.summary)}</p>"
-            f"<h2>Where the gap lies (before)</h2><ul>{where}</ul>"
-            f"<h2>Fitted candidates</h2><table><tr><th>effects</th><th>parameters (1 sd)</th>"
-            f"<th>shrink, fitted</th><th>shrink, held out</th></tr>{cands}</table>"
-            f"<h2>Screening (probe runs: predicted shrink)</h2><table><tr><th>effect</th>"
-            f"<th>predicted</th><th>probe</th></tr>{rows}</table>{imgs}</body></html>")
+    from cosim.rides.page import page
+
+    return page("diagnosis",
+                f"<h1>Diagnosis: {html.escape(result.verdict)}</h1>"
+                f"<p>{html.escape(result.summary)}</p>"
+                f"<h2>Where the gap lies (before)</h2><ul>{where}</ul>"
+                f"<h2>Fitted candidates</h2><table><tr><th>effects</th><th>parameters (1 sd)"
+                f"</th><th>shrink, fitted</th><th>shrink, held out</th></tr>{cands}</table>"
+                f"<h2>Screening (probe runs: predicted shrink)</h2><table><tr><th>effect</th>"
+                f"<th>predicted</th><th>probe</th></tr>{rows}</table>{imgs}")

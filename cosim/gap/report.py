@@ -92,15 +92,18 @@ def _report_html(out: Path, result: dict, measured: Ride, simulated: Ride, g: Ga
                     f"<td>{d['in']}</td><td>{d['amplitude_ratio']:.1f}</td>"
                     f"<td>{d.get('order', float('nan')):.2f}</td></tr>"
                     for d in result["lines"])
-    page = (f"<html><head><meta charset='utf-8'><title>Gap report</title></head><body>"
-            f"<h1>Gap: {result['gap']:.3f} (noise floor {result['floor']:.3f})</h1>"
+    from cosim.files import write_atomic
+    from cosim.rides.page import page
+
+    text = page("Gap report",
+                f"<h1>Gap: {result['gap']:.3f} (noise floor {result['floor']:.3f})</h1>"
             f"<p>{html.escape(result['summary'])}</p>"
             f"<h2>Largest features</h2><table border=1><tr><th>where</th><th>ln ratio</th>"
             f"<th>share</th></tr>{rows}</table>"
             f"<h2>Spectral lines in one ride only</h2><table border=1><tr><th>axis</th>"
             f"<th>Hz</th><th>in</th><th>ratio</th><th>order of f_rot</th></tr>{lines}</table>"
-            f"{body}</body></html>")
-    (out / "report.html").write_text(page, encoding="utf-8")
+            f"{body}")
+    write_atomic(out / "report.html", text)
 
 
 def run_gap(spec_path: Path, measured_path: Path, out: Path,

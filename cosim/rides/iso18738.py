@@ -12,7 +12,8 @@ boundaries below are stated so that an analyser's can be compared with them):
   acceleration, constant speed and constant deceleration (between the jerk phases, whose
   ends are where the jerk falls to half its peak).
 - Horizontal vibration (x, y): max and A95 peak-to-peak over the motion.
-- Vertical vibration (z): max and A95 peak-to-peak in the constant-speed zone.
+- Vertical vibration (z): max and A95 peak-to-peak in the constant-speed zone, from 2 s into
+  it (`SETTLE_S`: the weighted tail of the acceleration is not vibration).
 - Acceleration and deceleration: max over the first and second half of the motion; A95
   (95th percentile of the 10 Hz acceleration) in the constant acceleration or deceleration
   zone. Jerk: max |jerk| (0.5 s least-squares slope of the 10 Hz acceleration) over the
@@ -30,6 +31,10 @@ import numpy as np
 
 from cosim.rides.signal import G_MG, peak_to_peak
 from cosim.rides.weighting import weight
+
+SETTLE_S = 2.0  # s: the vertical figure starts this far into the constant-speed zone. The
+# weighting's 0.4 Hz band limit turns the end of the acceleration into a tail, not vibration
+# (7 mg p2p after 0.8 m/s2, decaying as exp(-1.78 t): 3 % of it left after 2 s)
 
 
 def _p2p(t: np.ndarray, y: np.ndarray, zone) -> dict | None:
@@ -57,7 +62,14 @@ def summary(ride, kin: dict) -> dict:
     out: dict = {"zones_s": {k: list(v) for k, v in zones.items()}}
     for axis, name in (("acc_x", "x"), ("acc_y", "y")):
         out[f"horizontal_{name}"] = _p2p(t, weight(ride[axis], "Wd", fs), motion)
-    out["vertical_z"] = _p2p(t, weight(ride["acc_z"], "Wk", fs), steady)
+    vertical = steady
+    if steady is not None and steady[1] - steady[0] > 2 * SETTLE_S:
+        vertical = (steady[0] + SETTLE_S, steady[1])
+        out["zones_s"]["vertical_vibration"] = list(vertical)
+    elif steady is not None:
+        notes.append(f"a constant-speed zone under {2 * SETTLE_S:g} s: the vertical figure "
+                     "includes the weighted tail of the acceleration")
+    out["vertical_z"] = _p2p(t, weight(ride["acc_z"], "Wk", fs), vertical)
     if steady is None:
         notes.append("no constant-speed zone (found fewer than four jerk phases): no vertical "
                      "vibration or sound figures")

@@ -1,8 +1,10 @@
-"""`cosim analyze`: one or two rides -> metrics.json, a terminal table, figures."""
+"""`cosim analyze`: one or two rides -> metrics.json, a terminal table, figures and
+self-contained pages (report.html: the ride, or the two compared; report_NAME.html each)."""
 
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 from cosim.rides.analysis import AXES, FILTERS, PHASES, analyze
@@ -64,10 +66,29 @@ def run_analysis(inputs: list[Path], out: Path, spec_path: Path | None = None,
     tmp.write_text(json.dumps(metrics, indent=1))
     tmp.replace(out / "metrics.json")
     if figures:
+        from cosim.files import write_atomic
         from cosim.rides import figures as fg
+        from cosim.rides.page import compare_page, ride_page
 
-        fg.time_signals(rides, out)
-        fg.spectra(rides, out)
+        pages = {}
+        for label, ride, m in rides:  # each ride alone, for its own page
+            alone = out / f".{label}_figures"
+            alone.mkdir(exist_ok=True)
+            pages[label] = ride_page(label, m, {
+                "Time signals, phases and ISO 18738 zones":
+                    fg.time_signals([(label, ride, m)], alone),
+                "Spectra": fg.spectra([(label, ride, m)], alone),
+                "Spectrogram (z)": fg.spectrogram(ride, alone)})
+        both = {"Time signals": fg.time_signals(rides, out), "Spectra": fg.spectra(rides, out)}
         for label, ride, _ in rides:
             fg.spectrogram(ride, out, f"spectrogram_{label}.png")
+        if len(rides) == 1:  # report.html: the ride's page; with two, their comparison
+            write_atomic(out / "report.html", pages[rides[0][0]])
+        else:
+            for label, text in pages.items():
+                write_atomic(out / f"report_{label}.html", text)
+            (la, _, a), (lb, _, b) = rides
+            write_atomic(out / "report.html", compare_page((la, a), (lb, b), both))
+        for label, _, _ in rides:
+            shutil.rmtree(out / f".{label}_figures", ignore_errors=True)
     return metrics

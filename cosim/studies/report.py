@@ -1,10 +1,22 @@
 """A study's report: bar charts of the max p2p at constant speed per case and elevator (like
-the thesis' Fig. 33-45) and the trend table: each trend the thesis reports (4.2), whether
-our study shows it (agree / disagree / within noise), with the numbers.
+the thesis' Fig. 33-45) and the trend table: each trend the thesis reports (4.2, 4.1.3),
+the thesis' figure, ours, the seeds' spread, and whether they agree.
 
-The noise is the run-to-run spread of the default case over its seeds (the study's
-`seeds.noise`): a difference counts when it exceeds twice that standard deviation (at least
-0.5 mg). Down runs, the thesis' default, are used.
+Agreement is judged by size, not only by sign. The seeds' spread is the run-to-run standard
+deviation of the default case over its seeds (the study's `seeds.noise`, per axis, at least
+0.5 mg); a change counts when it exceeds twice that. A trend agrees when:
+- `sign` (the thesis gives a direction only): the change has that sign and counts;
+- `ratio` (the thesis gives a factor, "about 2.5x"): our factor is within 1.5x of it either
+  way, and the change counts;
+- `at_least` ("-50 % or more"): our relative change is in that direction and at least the
+  thesis' size divided by 1.5, and the change counts;
+- `delta` ("-28.5 mg"): our change is within 1.5x of it either way, and counts;
+- `within` ("falls, within 1 mg", "under 1 mg"): the change is no larger than 1.5x that
+  bound in size (a change that small need not exceed the spread);
+- `unchanged`: the change does not count;
+- `least` ("least vertical p2p at 50 % balance"): the case is below every other case of its
+  group by more than the spread.
+Down runs, the thesis' default, are used.
 """
 
 from __future__ import annotations
@@ -16,6 +28,7 @@ import numpy as np
 
 AXES = ("acc_x", "acc_y", "acc_z")
 ACCEL = ("jerk_in", "constant_acceleration", "jerk_out")
+SIZE = 1.5  # a size agrees within this factor of the thesis' figure (issue #23's rule)
 
 
 def _p2p(table, base: str, case: str, axis: str, phases=("constant_speed",)) -> float | None:
@@ -43,10 +56,66 @@ def noise(table, case: str = "default") -> dict[str, float]:
     return out
 
 
-def _verdict(delta: float, want: str, threshold: float) -> str:
-    if abs(delta) <= threshold:
-        return "within noise"
-    return "agree" if (delta < 0) == (want == "falls") else "disagree"
+def judge(kind: str, target, before: float, after: float, threshold: float,
+          others: list[float] | None = None) -> tuple[str, str]:
+    """(verdict, why) of one trend; `target` as the kind needs it (a sign +1/-1, a factor,
+    a change in mg, a bound in mg, or (sign, relative size))."""
+    delta = after - before
+    counts = abs(delta) > threshold
+    ratio = after / before if before else float("nan")
+    if kind == "unchanged":
+        return ("agree", "within the spread") if not counts else (
+            "disagree", f"changes by {delta:+.1f} mg, beyond the spread")
+    if kind == "within":
+        ok = abs(delta) <= SIZE * target and delta <= threshold
+        return ("agree" if ok else "disagree",
+                f"{delta:+.1f} mg against a fall of at most {target:g} mg")
+    if kind == "least":
+        gap = min(others) - after if others else float("nan")
+        if gap > threshold:
+            return "agree", f"{gap:.1f} mg below the next lowest case"
+        return "disagree", ("not the lowest" if gap < 0 else "lowest, within the spread")
+    if not counts:
+        return "within noise", f"{delta:+.1f} mg, within the spread ({threshold:.1f} mg)"
+    if kind == "sign":
+        ok = np.sign(delta) == target
+        return ("agree" if ok else "disagree", f"{delta:+.1f} mg")
+    if kind == "ratio":
+        ok = target / SIZE <= ratio <= target * SIZE
+        return ("agree" if ok else "disagree", f"x{ratio:.2f} against x{target:g}")
+    if kind == "at_least":
+        sign, size = target
+        rel = delta / before if before else float("nan")
+        ok = np.sign(rel) == sign and abs(rel) >= size / SIZE
+        return ("agree" if ok else "disagree",
+                f"{100 * rel:+.0f} % against {100 * sign * size:+.0f} % or more")
+    if kind == "delta":
+        ok = np.sign(delta) == np.sign(target) and abs(target) / SIZE <= abs(delta) <= \
+            abs(target) * SIZE
+        return ("agree" if ok else "disagree", f"{delta:+.1f} mg against {target:+g} mg")
+    raise ValueError(f"unknown trend kind {kind!r}")
+
+
+# (trend, elevators or None for all, axes, from, to, kind, target, thesis' words)
+TRENDS = [
+    ("more load: p2p falls (roller shoes)", ("E1", "E3"), AXES, "default", "load_630",
+     "sign", -1, "falls in all axes (4.2)"),
+    ("travel 18 -> 55 m: more vibration", None, AXES, "default", "travel_55", "sign", 1,
+     "more lateral and vertical (4.2)"),
+    ("compensation chain 0 -> 3 kg/m: p2p falls, within 1 mg", None, AXES, "default",
+     "chain_3", "within", 1.0, "falls by under 1 mg (4.2)"),
+    ("speed 1 -> 0.63 m/s: lateral p2p -50 % or more", None, ("acc_x", "acc_y"), "default",
+     "speed_0.63", "at_least", (-1, 0.5), "-50 % or more (4.2)"),
+    ("speed 1 -> 1.75 m/s: lateral about 2.5x", None, ("acc_x", "acc_y"), "default",
+     "speed_1.75", "ratio", 2.5, "about 2.5x (4.2)"),
+    ("balancing 50 %: lateral unchanged", None, ("acc_x", "acc_y"), "default", "balance_50",
+     "unchanged", None, "unchanged (4.2)"),
+    ("4 -> 6 ropes: vertical p2p falls by about 10 mg", ("E3",), ("acc_z",), "default",
+     "ropes_6", "delta", -10.0, "about -10 mg (4.2)"),
+    ("4 -> 6 ropes: lateral falls by under 1 mg", ("E3",), ("acc_y",), "default", "ropes_6",
+     "within", 1.0, "under -1 mg (4.2)"),
+]
+ACCEL_PEAK = {"E1": -28.5, "E2": -32.8, "E3": -41.7, "E4": -38.8}  # mg, thesis 4.2
 
 
 def trends(table) -> list[dict]:
@@ -54,47 +123,48 @@ def trends(table) -> list[dict]:
     sd = noise(table)
     rows = []
 
-    def add(trend, base, axis, a, b, want, thesis, phases=("constant_speed",)):
+    def add(trend, base, axis, a, b, kind, target, thesis, phases=("constant_speed",),
+            others=None):
         pa, pb = _p2p(table, base, a, axis, phases), _p2p(table, base, b, axis, phases)
         if pa is None or pb is None:
             return
         thr = 2 * sd[axis]
+        verdict, why = judge(kind, target, pa, pb, thr, others)
         rows.append({"trend": trend, "elevator": base, "axis": axis, "from": a, "to": b,
                      "p2p_from_mg": pa, "p2p_to_mg": pb, "change_mg": pb - pa,
-                     "threshold_mg": thr, "thesis": thesis,
-                     "verdict": _verdict(pb - pa, want, thr)})
+                     "ratio": pb / pa if pa else None, "threshold_mg": thr,
+                     "thesis": thesis, "rule": kind, "verdict": verdict, "why": why})
 
     bases = sorted(set(table["base"]))
+    for trend, only, axes, a, b, kind, target, thesis in TRENDS:
+        for base in bases:
+            if only is None or base in only:
+                for axis in axes:
+                    add(trend, base, axis, a, b, kind, target, thesis)
     for base in bases:
-        roller = base in ("E1", "E3")
-        for axis in AXES:
-            if roller:
-                add("more load: p2p falls (roller shoes)", base, axis, "default", "load_630",
-                    "falls", "falls in all axes")
-            add("travel 18 -> 55 m: more vibration", base, axis, "default", "travel_55",
-                "rises", "more lateral and vertical")
-            add("compensation chain 0 -> 3 kg/m: p2p falls, within 1 mg", base, axis,
-                "default", "chain_3", "falls", "falls by under 1 mg")
-        for axis in ("acc_x", "acc_y"):
-            add("speed 1 -> 0.63 m/s: lateral p2p -50 % or more", base, axis, "default",
-                "speed_0.63", "falls", "-50 % or more")
-            add("speed 1 -> 1.75 m/s: lateral about 2.5x", base, axis, "default",
-                "speed_1.75", "rises", "about 2.5x")
-            add("balancing 50 %: lateral unchanged", base, axis, "default", "balance_50",
-                "unchanged", "unchanged")
+        others = [v for c in ("default", "balance_40")
+                  if (v := _p2p(table, base, c, "acc_z")) is not None]
         add("balancing 50 %: least vertical p2p", base, "acc_z", "default", "balance_50",
-            "falls", "least vertical p2p")
-        add("acceleration 0.5 -> 0.3 m/s²: acceleration-phase peak falls", base, "acc_z",
-            "default", "acceleration_0.3", "falls",
-            {"E1": "-28.5 mg", "E2": "-32.8 mg", "E3": "-41.7 mg", "E4": "-38.8 mg"}.get(
-                base, "falls"), phases=ACCEL)
-    add("4 -> 6 ropes: vertical p2p falls by about 10 mg", "E3", "acc_z", "default",
-        "ropes_6", "falls", "about -10 mg")
-    add("4 -> 6 ropes: lateral falls by under 1 mg", "E3", "acc_y", "default", "ropes_6",
-        "falls", "under -1 mg")
-    for r in rows:  # "unchanged" trends agree when within the noise
-        if r["trend"].endswith("unchanged"):
-            r["verdict"] = "agree" if r["verdict"] == "within noise" else "disagree"
+            "least", None, "least vertical p2p (4.2)", others=others)
+        if base in ACCEL_PEAK:
+            add("acceleration 0.5 -> 0.3 m/s²: acceleration-phase peak falls", base, "acc_z",
+                "default", "acceleration_0.3", "delta", ACCEL_PEAK[base],
+                f"{ACCEL_PEAK[base]:+g} mg (4.2)", phases=ACCEL)
+    for base_r, base_s in (("E1", "E2"), ("E3", "E4")):  # 4.1.3: same platform, shoes differ
+        for axis, sign, words in (("acc_x", 1, "sliding x higher"),
+                                  ("acc_y", -1, "sliding y lower"),
+                                  ("acc_z", -1, "sliding z lower")):
+            pa, pb = _p2p(table, base_r, "default", axis), _p2p(table, base_s, "default", axis)
+            if pa is None or pb is None:
+                continue
+            thr = 2 * sd[axis]
+            verdict, why = judge("sign", sign, pa, pb, thr)
+            rows.append({"trend": "roller -> sliding shoes (4.1.3)",
+                         "elevator": f"{base_r} -> {base_s}", "axis": axis, "from": base_r,
+                         "to": base_s, "p2p_from_mg": pa, "p2p_to_mg": pb,
+                         "change_mg": pb - pa, "ratio": pb / pa if pa else None,
+                         "threshold_mg": thr, "thesis": f"{words} (4.1.3)", "rule": "sign",
+                         "verdict": verdict, "why": why})
     return rows
 
 
@@ -131,11 +201,14 @@ def study_report(out: Path, figures: bool = True) -> list[dict]:
     table = pd.read_parquet(out / "results.parquet")
     rows = trends(table)
     (out / "trends.json").write_text(json.dumps(rows, indent=1), encoding="utf-8")
-    md = ["| trend | elevator | axis | from | to | p2p from | p2p to | change | noise x2 | "
-          "thesis | ours |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    md += [f"| {r['trend']} | {r['elevator']} | {r['axis']} | {r['from']} | {r['to']} | "
-           f"{r['p2p_from_mg']:.1f} | {r['p2p_to_mg']:.1f} | {r['change_mg']:+.1f} | "
-           f"{r['threshold_mg']:.1f} | {r['thesis']} | {r['verdict']} |" for r in rows]
+    md = ["| trend | elevator | axis | p2p from | p2p to | change | spread x2 | thesis | "
+          "ours | verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
+    md += [f"| {r['trend']} | {r['elevator']} | {r['axis']} | {r['p2p_from_mg']:.1f} | "
+           f"{r['p2p_to_mg']:.1f} | {r['change_mg']:+.1f} | {r['threshold_mg']:.1f} | "
+           f"{r['thesis']} | {r['why']} | {r['verdict']} |" for r in rows]
+    agree = sum(r["verdict"] == "agree" for r in rows)
+    md += ["", f"{agree} of {len(rows)} rows agree (size within {SIZE}x of the thesis' figure "
+           "where it gives one, and beyond the seeds' spread)."]
     (out / "trends.md").write_text("\n".join(md) + "\n", encoding="utf-8")
     if figures and "p2p_acc_z_constant_speed_mg" in table:
         bar_charts(table, out)

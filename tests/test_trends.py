@@ -1,0 +1,69 @@
+"""The study's trend table judges by size, not only by sign (issue: the thesis' trends)."""
+
+from __future__ import annotations
+
+import pytest
+
+from cosim.studies.report import judge, trends
+
+pd = pytest.importorskip("pandas")
+
+
+@pytest.mark.parametrize("kind, target, before, after, verdict", [
+    ("sign", -1, 20.0, 15.0, "agree"),
+    ("sign", -1, 20.0, 25.0, "disagree"),
+    ("sign", -1, 20.0, 19.5, "within noise"),  # 0.5 mg against a 1 mg spread
+    ("ratio", 2.5, 10.0, 25.0, "agree"),
+    ("ratio", 2.5, 10.0, 37.0, "agree"),  # 3.7x: within 1.5x of 2.5
+    ("ratio", 2.5, 10.0, 40.0, "disagree"),  # 4x: beyond 3.75
+    ("ratio", 2.5, 10.0, 16.0, "disagree"),  # 1.6x: below 1.67
+    ("at_least", (-1, 0.5), 20.0, 10.0, "agree"),  # -50 %
+    ("at_least", (-1, 0.5), 20.0, 13.0, "agree"),  # -35 %: at least 50 % / 1.5
+    ("at_least", (-1, 0.5), 20.0, 16.6, "disagree"),  # -17 %: the sign alone
+    ("delta", -28.5, 60.0, 40.0, "agree"),  # -20 mg: within 1.5x of -28.5
+    ("delta", -28.5, 60.0, 55.0, "disagree"),  # -5 mg: the sign alone
+    ("delta", -10.0, 30.0, 28.6, "disagree"),  # -1.4 mg, beyond a 1 mg spread: too small
+    ("within", 1.0, 20.0, 19.5, "agree"),
+    ("within", 1.0, 20.0, 17.0, "disagree"),
+    ("unchanged", None, 20.0, 20.4, "agree"),
+    ("unchanged", None, 20.0, 23.0, "disagree"),
+])
+def test_each_rule(kind, target, before, after, verdict):
+    assert judge(kind, target, before, after, threshold=1.0)[0] == verdict
+
+
+def test_the_table_from_a_study(tmp_path):
+    """A study table of known p2p: E1's speed trends by size, the 50 % balance the lowest,
+    roller against sliding shoes by sign, the spread from the default case's seeds."""
+    rows = []
+
+    def ride(base, case, seed, x, y, z, accel=None):
+        row = {"base": base, "case": case, "seed": seed, "direction": "down", "status": "ok",
+               "p2p_acc_x_constant_speed_mg": x, "p2p_acc_y_constant_speed_mg": y,
+               "p2p_acc_z_constant_speed_mg": z}
+        for phase in ("jerk_in", "constant_acceleration", "jerk_out"):
+            row[f"p2p_acc_z_{phase}_mg"] = accel if accel is not None else z
+        rows.append(row)
+
+    for seed, dz in ((1, 0.0), (2, 0.4), (3, -0.4)):  # the spread: sd 0.4 -> 0.5 mg floor
+        ride("E1", "default", seed, 10.0, 8.0, 20.0 + dz, accel=60.0)
+        ride("E2", "default", seed, 12.0, 6.0, 15.0 + dz)
+    ride("E1", "speed_0.63", 1, 4.0, 6.6, 19.0)      # x -60 % agree; y -17 % disagree
+    ride("E1", "speed_1.75", 1, 26.0, 30.0, 21.0)    # x 2.6x agree; y 3.75x agree (edge)
+    ride("E1", "balance_40", 1, 10.0, 8.0, 18.0)
+    ride("E1", "balance_50", 1, 10.2, 8.1, 16.0)     # least z by 2 mg; lateral unchanged
+    ride("E1", "acceleration_0.3", 1, 10, 8, 20, accel=35.0)  # -25 mg against -28.5: agree
+    got = {(r["trend"], r["elevator"], r["axis"]): r["verdict"] for r in trends(
+        pd.DataFrame(rows))}
+    assert got[("speed 1 -> 0.63 m/s: lateral p2p -50 % or more", "E1", "acc_x")] == "agree"
+    assert got[("speed 1 -> 0.63 m/s: lateral p2p -50 % or more", "E1", "acc_y")] == \
+        "disagree"
+    assert got[("speed 1 -> 1.75 m/s: lateral about 2.5x", "E1", "acc_x")] == "agree"
+    assert got[("speed 1 -> 1.75 m/s: lateral about 2.5x", "E1", "acc_y")] == "agree"
+    assert got[("balancing 50 %: least vertical p2p", "E1", "acc_z")] == "agree"
+    assert got[("balancing 50 %: lateral unchanged", "E1", "acc_x")] == "agree"
+    assert got[("acceleration 0.5 -> 0.3 m/s²: acceleration-phase peak falls", "E1",
+                "acc_z")] == "agree"
+    assert got[("roller -> sliding shoes (4.1.3)", "E1 -> E2", "acc_x")] == "agree"
+    assert got[("roller -> sliding shoes (4.1.3)", "E1 -> E2", "acc_y")] == "agree"
+    assert got[("roller -> sliding shoes (4.1.3)", "E1 -> E2", "acc_z")] == "agree"

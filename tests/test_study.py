@@ -193,3 +193,22 @@ def test_a_scheduler_without_workers_is_named_not_waited_on_forever(tmp_path):
             run_study(path, tmp_path / "out", scheduler=cluster.scheduler_address,
                       progress=False, log=lambda _: None, worker_wait=3.0)
         assert time.perf_counter() - t0 < 30
+
+
+def test_a_study_reports_the_ride_time_analyze_reports():
+    """A study's ride, run on past its stop as a variant is (27 s) with seed 1: its ride
+    time is the analysis' and the S-curve's (18 m at 1 m/s, 0.5 m/s², 0.64 m/s³: 20.78 s,
+    less the 0.16 s an S-curve spends below the 2 mm/s that counts as moving), not the
+    24.8 s a study reported when the car's bounce after the stop still counted."""
+    from cosim.master.run import simulate_in_memory
+    from cosim.rides.analysis import analyze
+    from cosim.rides.recording import ride_of
+    from cosim.studies.runner import _plan, measures_of
+
+    plan = _plan(str(SPECS / "elevator1.yaml"), {"sets": [], "stop": 27.0, "seed": 1})
+    res, _ = simulate_in_memory(plan)
+    ride = ride_of(res)
+    study = measures_of(ride, ["kinematics"])["kin_ride_time_s"]
+    assert study == pytest.approx(analyze(ride)["kinematics"]["ride_time_s"], abs=1e-9)
+    s_curve = 18.0 / 1.0 + 1.0 / 0.5 + 0.5 / 0.64 - 2 * (2 * 0.002 / 0.64) ** 0.5
+    assert study == pytest.approx(s_curve, abs=0.1)

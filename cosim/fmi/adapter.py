@@ -19,7 +19,9 @@ _CALLBACKS: dict[str, tuple[fmi2CallbackFunctions, list]] = {}
 
 
 def _log_into(sink: list, env, instance, status, category, message) -> None:
-    text = message.decode("utf-8", "replace") if message else ""
+    # FMI's message is a printf format; ctypes cannot take its arguments, so it is shown as
+    # it is, a doubled '%' as one (our FMUs' C front passes the text so, formatted)
+    text = message.decode("utf-8", "replace").replace("%%", "%") if message else ""
     sink[0].append(f"[{STATUS[status] if 0 <= status < 6 else status}] {text}")
 
 

@@ -175,14 +175,22 @@ static pthread_mutex_t fronts_lock = PTHREAD_MUTEX_INITIALIZER;
 static void front_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                          fmi2String category, fmi2String message, ...) {
     Front *f = (Front *)env;
-    char text[8192];
+    char text[8192], escaped[16384];
     va_list args;
     va_start(args, message);
     vsnprintf(text, sizeof text, message ? message : "", args);
     va_end(args);
+    /* the message goes on as the format, with no arguments: hosts that format it (C tools)
+     * and hosts that print it as it is (fmpy) both show the text; a '%' is doubled */
+    size_t j = 0;
+    for (size_t i = 0; text[i] && j + 2 < sizeof escaped; i++) {
+        if (text[i] == '%') escaped[j++] = '%';
+        escaped[j++] = text[i];
+    }
+    escaped[j] = '\0';
     if (f->host.logger)
         f->host.logger(f->host.componentEnvironment, name ? name : "", status,
-                       category ? category : "", "%s", text);
+                       category ? category : "", escaped);
 }
 
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,

@@ -59,28 +59,36 @@ def test_validates_and_simulates_alone_in_fmpy(built, name, tmp_path):
 def test_the_car_takes_a_hosts_float_round_off_in_its_step(built):
     """A host that adds its step up (OMSimulator) passes 1 ms steps off by up to 7.6e-12 s
     at 25 s and ends on a 1.1e-13 s remainder: the car takes both (the remainder moves
-    nothing); a step that is not a whole number of its 1 ms internal steps is refused."""
+    nothing); a step that is not a whole number of its 1 ms internal steps is refused
+    (fmi2Fatal: that instance is then left alone, as FMI 2.0 says; pythonfmu 0.7 freed
+    after a fatal error releases its Python objects twice)."""
     from fmpy import extract
     from fmpy.fmi2 import FMU2Slave
 
     fmu = str(built["elevator_car"])
     md = read_model_description(fmu)
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu), instanceName="car",
-                      modelIdentifier=md.coSimulation.modelIdentifier)
-    slave.instantiate()
-    try:
+    folder = extract(fmu)
+    pos = next(v.valueReference for v in md.modelVariables if v.name == "position")
+
+    def started():
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=folder, instanceName="car",
+                          modelIdentifier=md.coSimulation.modelIdentifier)
+        slave.instantiate()
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()
         slave.exitInitializationMode()
-        pos = next(v.valueReference for v in md.modelVariables if v.name == "position")
-        t = 0.0
-        for h in (0.001, 0.001 - 7.6e-12, 0.001 + 7.6e-12):
-            slave.doStep(t, h)
-            t += h
-        before = slave.getReal([pos])[0]
-        slave.doStep(t, 1.1e-13)
-        assert slave.getReal([pos])[0] == before
-        with pytest.raises(Exception, match="status 4|fatal|error"):
-            slave.doStep(t, 0.0015)
-    finally:
-        slave.freeInstance()
+        return slave
+
+    slave = started()
+    t = 0.0
+    for h in (0.001, 0.001 - 7.6e-12, 0.001 + 7.6e-12):
+        slave.doStep(t, h)
+        t += h
+    before = slave.getReal([pos])[0]
+    slave.doStep(t, 1.1e-13)
+    assert slave.getReal([pos])[0] == before
+    slave.terminate()
+    slave.freeInstance()
+    refused = started()
+    with pytest.raises(Exception, match="status 4|fatal|error"):
+        refused.doStep(0.0, 0.0015)

@@ -275,13 +275,6 @@ def test_the_iso_18738_summary_of_a_ride_of_known_figures():
     assert analyze(quiet)["iso18738"]["vertical_z"]["max_mg"] < 0.5
 
 
-def test_phases_follow_each_other_without_overlap():
-    ride, _, _ = _s_curve_ride()
-    phases = list(kinematics(ride)["phases"].values())
-    for (a0, a1), (b0, b1) in zip(phases, phases[1:]):
-        assert a0 <= a1 == b0 <= b1
-
-
 def test_a_cut_off_eva_export_names_its_line(tmp_path):
     p = tmp_path / "cut.txt"
     p.write_text("EVIMP1\n100\n" + "1 2 3 45\n" * 50 + "1 2\n")

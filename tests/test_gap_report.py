@@ -48,7 +48,7 @@ def test_rail_bump_is_found_at_its_height(tmp_path):
     assert lateral, r["along_shaft_top"]
     # the bump is met by the top and the bottom shoes: car floor at 9 - 2.55 and 9 - 0.05
     assert min(abs(lateral[0]["height_m"] - h) for h in (6.45, 8.95)) <= 1.0
-    assert (tmp_path / "out" / "report.html").read_text().startswith("<html>")
+    assert (tmp_path / "out" / "report.html").read_text().startswith("<!doctype html>")
 
 
 def test_supply_line_is_found_with_its_order(tmp_path):

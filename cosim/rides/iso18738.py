@@ -105,28 +105,44 @@ def summary(ride, kin: dict) -> dict:
     return out
 
 
+ROWS = [  # (label, how to read it from the iso18738 block, format)
+    ("horizontal x p2p [mg], max / A95", ("horizontal_x", "max_mg", "a95_mg"), ".1f"),
+    ("horizontal y p2p [mg], max / A95", ("horizontal_y", "max_mg", "a95_mg"), ".1f"),
+    ("vertical z p2p [mg], constant speed, max / A95", ("vertical_z", "max_mg", "a95_mg"),
+     ".1f"),
+    ("acceleration [m/s²], max / A95", ("max_acceleration_m_s2", "a95_acceleration_m_s2"),
+     ".3f"),
+    ("deceleration [m/s²], max / A95", ("max_deceleration_m_s2", "a95_deceleration_m_s2"),
+     ".3f"),
+    ("jerk [m/s³], max", ("max_jerk_m_s3",), ".3f"),
+    ("V max [m/s]", ("v_max_m_s",), ".3f"),
+    ("sound [dB(A)], constant speed, max / A95", ("sound_dba", "max_dba", "a95_dba"), ".1f"),
+]
+
+
+def iso_values(iso: dict) -> list[tuple[str, list, str]]:
+    """The summary as (label, values, format) rows."""
+    out = []
+    for label, key, fmt in ROWS:
+        if len(key) == 3:
+            block = iso.get(key[0])
+            values = [None, None] if block is None else [block[key[1]], block[key[2]]]
+        else:
+            values = [iso.get(k) for k in key]
+        out.append((label, values, fmt))
+    return out
+
+
 def table(iso: dict) -> list[str]:
     """The summary as an analyser prints it."""
-    def num(v, fmt):
-        return "-" if v is None else format(v, fmt)
+    def cells(values, fmt):
+        shown = ["-" if v is None else format(v, fmt) for v in values]
+        return shown + [""] * (2 - len(shown))
 
-    def vib(block):
-        return ("-", "-") if block is None else (f"{block['max_mg']:.1f}",
-                                                 f"{block['a95_mg']:.1f}")
-
-    rows = [("horizontal x p2p [mg]", *vib(iso["horizontal_x"])),
-            ("horizontal y p2p [mg]", *vib(iso["horizontal_y"])),
-            ("vertical z p2p [mg], constant speed", *vib(iso["vertical_z"])),
-            ("acceleration [m/s²]", num(iso["max_acceleration_m_s2"], ".3f"),
-             num(iso["a95_acceleration_m_s2"], ".3f")),
-            ("deceleration [m/s²]", num(iso["max_deceleration_m_s2"], ".3f"),
-             num(iso["a95_deceleration_m_s2"], ".3f")),
-            ("jerk [m/s³]", num(iso["max_jerk_m_s3"], ".3f"), ""),
-            ("V max [m/s]", num(iso["v_max_m_s"], ".3f"), "")]
-    sound = iso.get("sound_dba")
-    rows.append(("sound [dB(A)], constant speed", *(("-", "-") if sound is None else
-                 (f"{sound['max_dba']:.1f}", f"{sound['a95_dba']:.1f}"))))
     lines = [f"    {'ISO 18738-1':38}{'max':>10}{'A95':>10}"]
-    lines += [f"    {a:38}{b:>10}{c:>10}" for a, b, c in rows]
+    for label, values, fmt in iso_values(iso):
+        a, b = cells(values, fmt)
+        lines.append(f"    {label.replace(', max / A95', '').replace(', max', ''):38}"
+                     f"{a:>10}{b:>10}")
     lines += [f"    note: {n}" for n in iso["notes"]]
     return lines

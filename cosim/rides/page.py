@@ -11,6 +11,8 @@ import base64
 import html
 from pathlib import Path
 
+from cosim.rides.iso18738 import iso_values
+
 STYLE = ("body{font-family:sans-serif;max-width:1100px;margin:1em auto;padding:0 1em;"
          "color:#222}img{max-width:100%;height:auto;display:block;margin:0.5em 0}"
          "table{border-collapse:collapse;margin:0.5em 0;max-width:100%}"
@@ -34,34 +36,6 @@ def img(path: Path, caption: str) -> str:
 
 def _num(v, fmt: str) -> str:
     return "-" if v is None else format(v, fmt)
-
-
-ROWS = [  # (label, how to read it from the iso18738 block, format)
-    ("horizontal x p2p [mg], max / A95", ("horizontal_x", "max_mg", "a95_mg"), ".1f"),
-    ("horizontal y p2p [mg], max / A95", ("horizontal_y", "max_mg", "a95_mg"), ".1f"),
-    ("vertical z p2p [mg], constant speed, max / A95", ("vertical_z", "max_mg", "a95_mg"),
-     ".1f"),
-    ("acceleration [m/s²], max / A95", ("max_acceleration_m_s2", "a95_acceleration_m_s2"),
-     ".3f"),
-    ("deceleration [m/s²], max / A95", ("max_deceleration_m_s2", "a95_deceleration_m_s2"),
-     ".3f"),
-    ("jerk [m/s³], max", ("max_jerk_m_s3",), ".3f"),
-    ("V max [m/s]", ("v_max_m_s",), ".3f"),
-    ("sound [dB(A)], constant speed, max / A95", ("sound_dba", "max_dba", "a95_dba"), ".1f"),
-]
-
-
-def iso_values(iso: dict) -> list[tuple[str, list, str]]:
-    """The summary as (label, values, format) rows."""
-    out = []
-    for label, key, fmt in ROWS:
-        if len(key) == 3:
-            block = iso.get(key[0])
-            values = [None, None] if block is None else [block[key[1]], block[key[2]]]
-        else:
-            values = [iso.get(k) for k in key]
-        out.append((label, values, fmt))
-    return out
 
 
 def _summary_table(iso: dict) -> str:

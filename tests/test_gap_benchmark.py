@@ -15,6 +15,7 @@ import pytest
 from cosim.benchmark.cases import load_book, make_cases, truth_specs
 from cosim.benchmark.gap_benchmark import gap_benchmark
 from cosim.errors import BenchmarkError
+from cosim.spec.load import load_spec
 
 SEED = 20261214
 FIXED = ["00_effect_slot_torque_ripple_E1", "11_null_none_E1", "12_outside_bearing_defect_E1"]
@@ -92,6 +93,18 @@ def test_the_cases_cover_every_effect_twice_and_follow_their_seed(tmp_path):
     for x in a:  # nuisance: the truth's masses jittered, a load, noise, clock offsets
         assert "constants.body_mass" in x.truth_sets and 0 <= x.load <= 300
         assert 0.5e-6 <= x.noise_psd <= 2e-6 and all(0 <= o <= 0.3 for o in x.clock_offsets)
+    # the ride without the effect keeps the nuisance's draws but derives from the nominal:
+    # a heavier counterweight's mass is the balance's (cwt = car + balance x rated load), and
+    # without it the counterweight is back at the nominal balance, 1/3 (a jittered mass
+    # once kept the effect's counterweight in the ride that was meant to lack it)
+    for x in (x for x in a if x.effects == ["counterweight_mass"]):
+        balance, cwt = x.truth_sets["constants.balance"], x.truth_sets["hoisting.cwt_mass"]
+        bare = x.without_sets["hoisting.cwt_mass"]
+        assert "constants.balance" not in x.without_sets
+        assert x.without_sets["constants.body_mass"] == x.truth_sets["constants.body_mass"]
+        # both jittered by one factor (sd 0.7 %): their difference is the balance's, to 3 sd
+        rated = load_spec(specs[x.elevator]).constants["rated_load"]
+        assert cwt - bare == pytest.approx((balance - 1 / 3) * rated, rel=0.021)
     with pytest.raises(BenchmarkError, match="effects.yaml"):
         load_book(tmp_path)
     # pairs and leave-one-out cases name their elevator (where each effect is observable)

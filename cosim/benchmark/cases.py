@@ -37,6 +37,9 @@ class Case:
     seeds: list[int] = field(default_factory=list)  # the truth's noise: fitting, held-out ride
     exclude: list[str] = field(default_factory=list)
     where: dict = field(default_factory=dict)
+    # the truth's parameters without the case's effects, its nuisance drawn alike: a mass
+    # derived from an effect (the counterweight's from the balance) derived without it
+    without_sets: dict[str, float] = field(default_factory=dict)
 
 
 def load_book(truth_dir: Path = TRUTH_DIR) -> dict:
@@ -156,21 +159,28 @@ def make_cases(book: dict, specs: dict[str, Path], seed: int) -> list[Case]:
         load = float(rng.uniform(*nz["load"]))
         sets["constants.load"] = load
         spec = load_spec(specs[label], {k: plain_value(v) for k, v in sets.items()})
+        bare = load_spec(specs[label], {"constants.load": plain_value(load)})
+        without = {"constants.load": load}
         for key, sd in (nz.get("jitter") or {}).items():
             if key in sets:
-                continue  # the effect's own value stands
-            comp, param = key.split(".", 1)
-            nominal = spec.constants[param] if comp == "constants" else \
-                spec.components[comp].parameters[param]
-            sets[key] = float(nominal) * (1.0 + float(sd) * float(rng.standard_normal()))
+                continue  # the effect's own value stands (without it: the nominal)
+            factor = 1.0 + float(sd) * float(rng.standard_normal())
+            sets[key] = _nominal(spec, key) * factor
+            without[key] = _nominal(bare, key) * factor
         name = "_".join(effs) if effs else "none"
         cases.append(Case(f"{i:02d}_{kind}_{name}_{label}", kind, label, list(effs), sets,
                           equivalent, load, float(rng.uniform(*nz["sensor_noise_psd"])),
                           [float(abs(rng.uniform(*nz["clock_offset"]))) for _ in range(2)],
                           [int(rng.integers(1, 2**31)) for _ in range(2)],
                           sorted(set().union(*(classes.get(e, {e}) for e in effs)))
-                          if kind == "leave_one_out" else [], where))
+                          if kind == "leave_one_out" else [], where, without))
     return cases
+
+
+def _nominal(spec, key: str) -> float:
+    comp, param = key.split(".", 1)
+    return float(spec.constants[param] if comp == "constants" else
+                 spec.components[comp].parameters[param])
 
 
 def rides_of(spec_path: Path, floors: list[int]) -> tuple[dict, dict]:

@@ -57,7 +57,7 @@ def _truth_rides(cases: list[Case], specs: dict[str, Path], book: dict, out: Pat
             truth = {k: plain_value(v) for k, v in c.truth_sets.items()}
             rides = [("fit", truth, fit, c.seeds[0]), ("held", truth, held, c.seeds[1])]
             if c.kind in ("effect", "pair"):  # the truth-side observability's rides
-                bare = {k: v for k, v in truth.items() if k not in _effect_keys(book, c)}
+                bare = {k: plain_value(v) for k, v in c.without_sets.items()}
                 rides += [("without", bare, fit, c.seeds[0])]
                 rides += [(f"other{k}", bare, fit, _draw_seed(c, k)) for k in range(DRAWS)]
             for role, sets, ride, sd in rides:
@@ -91,11 +91,6 @@ OTHER_SEED = 7919  # the observability's noise draws: the fit's seeds + k x this
 def _draw_seed(case: Case, k: int) -> int:
     """The truth's noise seed of the observability's draw k (its sensor's: this + 2)."""
     return case.seeds[0] + (k + 1) * OTHER_SEED
-
-
-def _effect_keys(book: dict, case: Case) -> set[str]:
-    """The truth's parameters the case's effects set (what its ride without them drops)."""
-    return {k for name in case.effects for k in book["effects"][name]["truth"]}
 
 
 def _observability(folder: Path, spec: Path, case: Case, rides: dict) -> float | None:

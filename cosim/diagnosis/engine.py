@@ -90,7 +90,8 @@ class Diagnosis:
             base.floor, base.h0.total(), base.h_floor, base.j0, base.j_floor, base.h_j0,
             base.h_j_floor, float(z.max()), where(base.r0, base.white),
             [w for r in fits + holds for w in r.warnings], log=runs.log)
-        if not significant(base, t):
+        gap_left, result.significance = significant(base, t)
+        if not gap_left:
             return self._end(result, verdict="no significant gap")
         # full rides (four jerk phases each): effects that show only in others are not tried
         normal = all(len(kinematics(r.ride)["phases"]) > 2 for r in fits + holds)

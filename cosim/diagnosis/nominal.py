@@ -8,12 +8,13 @@ the `Baseline` it returns.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from cosim.diagnosis.residual import Residual, floor_of, residual, whitening
 from cosim.diagnosis.runs import Recording, Runs, plain_value, sensor_noise
+from cosim.diagnosis.significance import strongest, tests
 from cosim.errors import DiagnoseError
 from cosim.gap.metric import gap, shrink
 from cosim.spec.load import load_spec
@@ -33,6 +34,7 @@ class Baseline:
     floor: float
     h_floor: float
     tol_fit: list[Residual]
+    tol_held: list[Residual] = field(default_factory=list)
 
     @property
     def j0(self) -> float:
@@ -71,41 +73,57 @@ def nominal(runs: Runs, tolerances: dict[str, float]) -> Baseline:
     # a null recording differs by noise and by tolerances: their parts add
     j_floor, floor = floor_of(floors, tol, white)
     h_j_floor, h_floor = floor_of(h_floors, h_tol, h_white)
-    return Baseline(r0, h0, white, h_white, j_floor, h_j_floor, floor, h_floor, tol)
+    return Baseline(r0, h0, white, h_white, j_floor, h_j_floor, floor, h_floor, tol, h_tol)
 
 
 def replicas(runs: Runs, tolerances: dict[str, float], recs: list[Recording],
              keys: list[tuple]) -> tuple[list[Residual], list[Residual]]:
     """The features between the nominal run and replicas: `replicas` with other noise
-    seeds (the floor, each feature kind's noise scatter), `replicas` with the tolerances
-    jittered and the nominal noise (each feature's tolerance scatter). A draw is the same
-    for every recording: one elevator."""
+    seeds (the floor, each feature kind's noise scatter), `tolerance_draws` with the
+    tolerances jittered and the nominal noise (each feature's tolerance scatter). A draw is
+    the same for every recording: one elevator."""
     b = runs.sims.rides([(r, {}, runs.seed) for r in recs])
     noise, tol = [], []
-    for k in range(1, runs.t.replicas + 1):
-        for sets, seed, into in (({}, runs.seed + k, noise),
-                                 (jitter(runs, tolerances, k), runs.seed, tol)):
-            if into is tol and not sets:
-                continue
-            a = runs.sims.rides([(r, sets, seed) for r in recs])
-            if any(x is None for x in a + b):
-                last = runs.sims.errors[-1] if runs.sims.errors else "?"
-                raise DiagnoseError(f"a replica of the nominal run failed: {last}")
-            into.append(residual([gap(x, y, r.part) for r, x, y in zip(recs, a, b)],
-                                 [r.label for r in recs], keys))
+    jobs = [({}, runs.seed + k, noise) for k in range(1, runs.t.replicas + 1)]
+    if tolerances:
+        jobs += [(jitter(runs, tolerances, k), runs.seed, tol)
+                 for k in range(1, runs.t.tolerance_draws + 1)]
+    for sets, seed, into in jobs:
+        a = runs.sims.rides([(r, sets, seed) for r in recs])
+        if any(x is None for x in a + b):
+            last = runs.sims.errors[-1] if runs.sims.errors else "?"
+            raise DiagnoseError(f"a replica of the nominal run failed: {last}")
+        into.append(residual([gap(x, y, r.part) for r, x, y in zip(recs, a, b)],
+                             [r.label for r in recs], keys))
     return noise, tol
+
+
+def sign_design(n: int, draws: int, seed: int) -> np.ndarray:
+    """Signs (draws x n) for n parameters: each column one of the 2^(draws-1) sign vectors
+    no other column equals or opposes (first sign +, then every column's sign at random),
+    so over the draws two parameters' signs agree as often as they differ, or nearly: the
+    cross term of two parameters that move one feature in its mean square is 0 or 2/draws
+    of theirs (random signs: up to 1). Beyond 2^(draws-1) parameters, columns repeat."""
+    rng = np.random.default_rng([seed, 0x701])
+    rows = 2 ** max(draws - 1, 0)
+    codes = rng.permutation(rows)[np.arange(n) % rows]
+    bits = (codes[None, :] >> np.arange(max(draws - 1, 0))[:, None]) & 1
+    signs = np.vstack([np.ones((1, n)), 1.0 - 2.0 * bits])[:draws]
+    return signs * (2.0 * rng.integers(2, size=n) - 1.0)[None, :]
 
 
 def jitter(runs: Runs, tolerances: dict[str, float], k: int, on: dict | None = None
            ) -> dict[str, float]:
-    """Replica k's draw of the nominal parameters: each one sd up or down, the signs at
-    random (the second moments of a normal draw, without its chance of a draw that moves
-    little); `on`: of the spec with these changes, so a derived value follows them."""
-    rng = np.random.default_rng([runs.seed, k, 0x701])
+    """Draw k (from 1) of the nominal parameters: each one sd up or down, the signs of
+    `sign_design` (the second moments of a normal draw, without its chance of a draw that
+    moves little); `on`: of the spec with these changes, so a derived value follows them."""
+    names = sorted(tolerances)
+    signs = sign_design(len(names), max(runs.t.tolerance_draws, k), runs.seed)[k - 1]
     spec = runs.spec if not on else load_spec(
         runs.spec_path, {p: plain_value(v) for p, v in on.items()})
     out = {}
-    for name, sd in sorted(tolerances.items()):
+    for sign, name in zip(signs, names):
+        sd = tolerances[name]
         comp, param = name.split(".", 1)
         where = spec.constants if comp == "constants" else \
             spec.components[comp].parameters if comp in spec.components else {}
@@ -114,16 +132,23 @@ def jitter(runs: Runs, tolerances: dict[str, float], k: int, on: dict | None = N
             raise DiagnoseError(f"tolerances.{name}: the spec {runs.spec_path.name} has no "
                                 f"number there to jitter (valid: a constant or a "
                                 f"component's numeric parameter)")
-        out[name] = float(value) * (1.0 + sd * (2.0 * int(rng.integers(2)) - 1.0))
+        out[name] = float(value) * (1.0 + sd * float(sign))
     return out
 
 
-def significant(base: Baseline, t) -> bool:
+def significant(base: Baseline, t) -> tuple[bool, dict]:
     """Whether the nominal leaves a gap: G beyond `significant` times its floor (fitting or
-    held out), or a feature `max_z` scatters off."""
+    held out), a feature `max_z` scatters off, or a group of features beyond what noise
+    and tolerances give but at the rate `false_alarm` (`significance`); and the group test
+    with the least p, as a row for the result."""
     z = np.sqrt(base.white) * np.abs(base.r0.values)
+    found = tests(base.r0, base.white, base.tol_fit) + tests(base.h0, base.h_white,
+                                                             base.tol_held)
+    grouped, best = strongest(found, t.false_alarm)
+    row = {**best.row(), "groups": len(found), "passes": grouped} if best else {}
     return not (base.r0.total() < t.significant * base.floor and
-                base.h0.total() < t.significant * base.h_floor and z.max() < t.max_z)
+                base.h0.total() < t.significant * base.h_floor and z.max() < t.max_z and
+                not grouped), row
 
 
 def left_gap(res: Residual | None, base: Baseline, t) -> bool:

@@ -65,6 +65,7 @@ class DiagnosisResult:
     simulations_by_stage: dict[str, int] = field(default_factory=dict)
     failed_runs: list[str] = field(default_factory=list)  # what the failed simulations said
     summary: str = ""
+    significance: dict = field(default_factory=dict)  # the group test with the least p
 
     def to_json(self) -> dict:
         out = {_JSON.get(k, k): v for k, v in asdict(self).items()}

@@ -37,6 +37,11 @@ class Thresholds:
     """G below this multiple of its floor (fitting and held out, and no feature beyond
     max_z): no significant gap. Set with the first diagnosis (787bab0) as a margin over
     the replicas' own G; no false-alarm rate was measured for it."""
+    false_alarm: float = 0.001
+    """... or a group of features (`significance`: a recording, a channel, a channel's
+    phase, a measure across phases) beyond its null, S ~ c chi2(nu), at p below this over
+    the number of groups: a null recording passes one time in a thousand at most, the rate
+    the benchmark's truth-side observability asks of an effect (p < 0.001)."""
     max_z: float = 6.0
     """A single feature this many replicate scatters off is a gap by itself: with about
     200 features a Gaussian null exceeds 6 sd with a probability of 4e-7."""
@@ -95,9 +100,17 @@ class Thresholds:
 
     # -- replicas and the budget ----------------------------------------------------------
     replicas: int = 2
-    """Replicas per recording of each kind (other noise seeds; tolerances jittered): each
-    costs a run per recording; the scatter is pooled over a feature kind's phases and
-    bands, so two replicas give many samples of it."""
+    """Noise replicas per recording (other noise seeds), and the tolerance draws the named
+    cause's sd runs with its effect in: each costs a run per recording; the noise scatter
+    is pooled over a feature kind's phases and bands, so two give many samples of it."""
+    tolerance_draws: int = 4
+    """Tolerance draws per recording for the features' tolerance scatter (each parameter
+    one sd up or down, `nominal.sign_design`): a feature's tolerance variance is the mean
+    square of its changes, and two parameters that move one feature add a cross term
+    unless their signs are orthogonal over the draws. Two random draws gave every case
+    (one seed, so one draw) the car's three masses aligned, 35 kg of imbalance where their
+    tolerances give 14 kg in quadrature: a counterweight 13 % heavy stood at 3.3 sd. Four
+    orthogonal draws cancel 12 of the 28 cross terms of 8 parameters and halve the rest."""
     budget: int = 40
     """Simulations a diagnosis takes at most: fits stop where the runs that must follow
     (held out, the sd) would not fit; the named cause's fit goes on with what is left."""

@@ -16,6 +16,11 @@ per channel and per ride phase (each ride's own phases, matched by name):
   fall in different bands; weight 0.5;
 - `mean`: the lateral (x, y) mean at standstill before the ride, the difference in units of
   10 mg (a tilted sensor or car leans gravity into it); weight 2;
+- `level`: the motor torque's mean in each phase of steady motion (constant acceleration,
+  constant speed, deceleration), the difference in units of the first ride's torque RMS: an
+  imbalance (counterweight, load) moves every phase alike, friction the constant speed's
+  against the direction, inertia the accelerating phases'; the ride's RMS difference below
+  mixes the three, and an inertia within its tolerance hid a counterweight 13 % off; weight 2;
 - kinematic channels (position, velocity, motor_torque, where both rides have them): the RMS
   difference over the ride, low-passed at 2 Hz (the motion and the mean torque; the
   vibration is the spectral features'), after aligning the two in time (the lag maximising
@@ -39,11 +44,12 @@ from cosim.rides.recording import Ride
 from cosim.rides.signal import peak_to_peak
 
 WEIGHTS = {"band": 1.0, "p2p": 2.0, "a95": 2.0, "lsd": 4.0, "kinematic": 4.0, "mean": 2.0,
-           "travel": 0.5}
+           "travel": 0.5, "level": 2.0}
 DC_SCALE = 0.0981  # m/s^2 (10 mg): the standstill mean's difference in these units
 KINEMATIC = ("position", "velocity", "motor_torque")
 KINEMATIC_HZ = 2.0  # the kinematic channels are compared below this frequency
 PHASES = ("jerk_in", "constant_acceleration", "jerk_out", "constant_speed", "deceleration")
+STEADY = ("constant_acceleration", "constant_speed", "deceleration")  # the torque's levels
 _RMS_FLOOR, _PSD_FLOOR = 1e-5, 1e-12
 MIN_SPECTRAL_S = 2.0  # phases shorter than this give p2p features only
 TRAVEL_SPEED = 0.2  # travel spectra: while the car moves at this share of its top speed
@@ -171,6 +177,17 @@ def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
         if ma.sum() >= 100 and mb.sum() >= 100:
             put((axis, "standstill_before", "mean"), (float(np.mean(a[axis][ma])) - float(
                 np.mean(b[axis][mb]))) / DC_SCALE, WEIGHTS["mean"])
+    if a.has("motor_torque") and b.has("motor_torque"):
+        scale = max(float(np.sqrt(np.mean(a["motor_torque"] ** 2))), 1e-9)
+        for phase in STEADY:
+            if phase in ka["phases"] and phase in kb["phases"]:
+                (a0, a1), (b0, b1) = ka["phases"][phase], kb["phases"][phase]
+                ma, mb = (a.t >= a0) & (a.t <= a1), (b.t >= b0) & (b.t <= b1)
+                if ma.sum() >= 16 and mb.sum() >= 16 and not (in_gap(a, a0, a1) or
+                                                              in_gap(b, b0, b1)):
+                    put(("motor_torque", phase, "level"), (float(np.mean(
+                        a["motor_torque"][ma])) - float(np.mean(b["motor_torque"][mb]))) /
+                        scale, WEIGHTS["level"])
     lag = _lag(a, b, ka, kb) if part is None else None
     for name in KINEMATIC if part is None else ():
         va = ka["velocity"] if name == "velocity" else (a[name] if a.has(name) else None)

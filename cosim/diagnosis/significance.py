@@ -1,0 +1,95 @@
+"""Whether the nominal model leaves a gap: the features tested jointly and in groups, so a
+gap in a few features is not averaged away by hundreds of quiet ones.
+
+A group's statistic is the sum of its features' squares in units of their scatter. Under
+the null (the recording is the model with other noise and parameters within their
+tolerances) the features of a group are correlated: the tolerance draws move them together
+(a heavier car moves the motor torque's level in every phase). The group's null is taken as
+the sum of squares of correlated unit normals, S ~ c chi2(nu) with the first two moments of
+the exact one (Satterthwaite): c = tr(R^2) / tr(R), nu = tr(R)^2 / tr(R^2), R the features'
+correlation, the noise part diagonal and the tolerance part the draws' outer products. The
+groups, in four families: every feature of a recording together; a channel; a channel in one
+phase; one measure of a channel across the phases (a mode at one frequency lifts its band in
+every phase). Each group's p is compared with `false_alarm` divided by the number of groups
+looked at (Bonferroni: the chance that any group of a null recording passes is at most
+`false_alarm`).
+
+Pure: no simulation. Preconditions: the residual, the whitening and the tolerance draws
+share keys (`nominal.nominal` makes them so).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.stats import chi2
+
+from cosim.diagnosis.residual import Residual
+
+
+@dataclass(frozen=True)
+class Test:
+    """One group's test: its family and key, its features, S, its null's c and nu, p."""
+
+    family: str
+    group: tuple
+    n: int
+    s: float
+    c: float
+    nu: float
+    p: float
+
+    def row(self) -> dict:
+        return {"family": self.family, "group": list(self.group), "features": self.n,
+                "sum_z2": self.s, "c": self.c, "nu": self.nu, "p": self.p}
+
+
+def families(keys: list[tuple]) -> dict[tuple, list[int]]:
+    """(family, group) -> the indices of its features; a key is (recording, channel, phase,
+    measure); a measure's family joins its phases (`band_3.16Hz`, `p2p`, `level` ...)."""
+    out: dict[tuple, list[int]] = {}
+    for i, (rec, channel, phase, measure) in enumerate(keys):
+        for group in (("recording", rec), ("channel", rec, channel),
+                      ("phase", rec, channel, phase), ("measure", rec, channel, measure)):
+            out.setdefault(group, []).append(i)
+    return out
+
+
+def group_test(z: np.ndarray, tol_white: np.ndarray, noise_share: np.ndarray) -> tuple:
+    """S, c, nu and p of one group: z its features in scatters; tol_white (draws x n) the
+    tolerance draws' changes in the same units; noise_share the noise's share of each
+    feature's variance (1 - the draws' mean square)."""
+    s = float(np.sum(z ** 2))
+    k = tol_white.shape[0]
+    if k:  # R = diag(noise share) + T'T / k, its trace n (each feature's variance 1)
+        gram = tol_white @ tol_white.T / k  # k x k: tr(R^2) without forming n x n
+        tr_r2 = float(np.sum(noise_share ** 2) + 2 * np.sum(
+            noise_share * np.sum(tol_white ** 2, axis=0) / k) + np.sum(gram ** 2))
+    else:
+        tr_r2 = float(np.sum(noise_share ** 2))
+    tr_r = float(len(z))
+    c, nu = tr_r2 / tr_r, tr_r ** 2 / tr_r2
+    return s, c, nu, float(chi2.sf(s / c, nu))
+
+
+def tests(r: Residual, white: np.ndarray, tol: list[Residual]) -> list[Test]:
+    """Every group's test of a residual (`families`), in scatters of `white`."""
+    root = np.sqrt(white)
+    z = root * r.values
+    t = np.array([d.values for d in tol]).reshape(len(tol), len(z)) * root[None, :]
+    noise = np.clip(1.0 - np.mean(t ** 2, axis=0), 0.0, 1.0) if len(tol) else np.ones(len(z))
+    out = []
+    for (family, *group), idx in families(r.keys).items():
+        s, c, nu, p = group_test(z[idx], t[:, idx], noise[idx])
+        out.append(Test(family, tuple(group), len(idx), s, c, nu, p))
+    return out
+
+
+def strongest(found: list[Test], false_alarm: float) -> tuple[bool, Test | None]:
+    """Whether any group passes `false_alarm` / (the groups looked at), and the group with
+    the least p."""
+    if not found:
+        return False, None
+    best = min(found, key=lambda x: x.p)
+    return best.p * len(found) < false_alarm, best

@@ -10,7 +10,7 @@ import pytest
 from elevator_helpers import run
 
 from cosim.gap.metric import gap
-from cosim.rides.recording import read_ride
+from cosim.rides.recording import Ride, read_ride
 
 
 @pytest.fixture(scope="module")
@@ -81,3 +81,32 @@ def test_shrink_is_relative_to_the_floor():
 
     assert shrink(1.0, 0.2, 0.2) == 1.0 and shrink(1.0, 1.0, 0.2) == 0.0
     assert shrink(1.0, 0.6, 0.2) == pytest.approx(0.5) and shrink(0.1, 0.05, 0.2) == 0.0
+
+
+def test_the_torques_level_per_phase_tells_an_imbalance_from_an_inertia():
+    """An analytic S-curve with a motor torque T0 + I a(t): a heavier counterweight shifts
+    the level of every phase by its torque; a larger inertia only the accelerating ones',
+    by dI times their mean acceleration (the deceleration's window is the whole braking),
+    with the constant speed's unchanged (in units of the first ride's
+    torque RMS); the ride's RMS difference cannot tell the two apart."""
+    from test_analysis import _s_curve_ride
+
+    ride, _, (v, a_max, j, d) = _s_curve_ride(noise=0.0)
+    acc = ride["acc_z"]
+    brake = v / (2 * a_max / j + v / a_max - a_max / j)  # the whole braking's mean deceleration
+
+    def with_torque(t0, inertia):
+        return Ride(ride.t, {**ride.channels, "motor_torque": t0 + inertia * acc}, "up", "s")
+
+    nominal = with_torque(-100.0, 300.0)
+    heavier, inertial = with_torque(-20.0, 300.0), with_torque(-100.0, 330.0)
+    for other, expect in ((heavier, {"constant_acceleration": -80.0, "constant_speed": -80.0,
+                                     "deceleration": -80.0}),
+                          (inertial, {"constant_acceleration": -30.0 * a_max,
+                                      "constant_speed": 0.0, "deceleration": 30.0 * brake})):
+        g = gap(nominal, other)
+        rms = float(np.sqrt(np.mean(nominal["motor_torque"] ** 2)))
+        for phase, diff in expect.items():
+            # the windows' edges are taken on a 2 Hz low pass: a few % of the ramp inside
+            assert g.features[("motor_torque", phase, "level")] == pytest.approx(
+                diff / rms, abs=0.03 * abs(30.0 * a_max) / rms), (phase, g.features)

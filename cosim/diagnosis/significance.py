@@ -73,7 +73,7 @@ def group_test(z: np.ndarray, tol_white: np.ndarray, noise_share: np.ndarray) ->
     return s, c, nu, float(chi2.sf(s / c, nu))
 
 
-def tests(r: Residual, white: np.ndarray, tol: list[Residual]) -> list[Test]:
+def every_group(r: Residual, white: np.ndarray, tol: list[Residual]) -> list[Test]:
     """Every group's test of a residual (`families`), in scatters of `white`."""
     root = np.sqrt(white)
     z = root * r.values

@@ -109,8 +109,11 @@ class Thresholds:
     square of its changes, and two parameters that move one feature add a cross term
     unless their signs are orthogonal over the draws. Two random draws gave every case
     (one seed, so one draw) the car's three masses aligned, 35 kg of imbalance where their
-    tolerances give 14 kg in quadrature: a counterweight 13 % heavy stood at 3.3 sd. Four
-    orthogonal draws cancel 12 of the 28 cross terms of 8 parameters and halve the rest."""
+    tolerances give 14 kg in quadrature: a counterweight 13 % heavy stood at 3.3 sd (5.4
+    with these draws). Four designed draws cancel 12 of the 28 cross terms of 8 parameters
+    and count the rest at half: for a feature three parameters move, the RMS error of its
+    tolerance variance is 0.34, against 0.46 with four random draws and 0.63 with two
+    (tests/test_significance.py). Each draw costs a run per recording."""
     budget: int = 40
     """Simulations a diagnosis takes at most: fits stop where the runs that must follow
     (held out, the sd) would not fit; the named cause's fit goes on with what is left."""

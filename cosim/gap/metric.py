@@ -16,8 +16,8 @@ per channel and per ride phase (each ride's own phases, matched by name):
   fall in different bands; weight 0.5;
 - `mean`: the lateral (x, y) mean at standstill before the ride, the difference in units of
   10 mg (a tilted sensor or car leans gravity into it); weight 2;
-- `level`: the motor torque's mean in each phase of steady motion (constant acceleration,
-  constant speed, deceleration), the difference in units of the first ride's torque RMS: an
+- `level`: the motor torque's mean in the constant acceleration, the constant speed and the
+  deceleration (its whole window), the difference in units of the first ride's torque RMS: an
   imbalance (counterweight, load) moves every phase alike, friction the constant speed's
   against the direction, inertia the accelerating phases'; the ride's RMS difference below
   mixes the three, and an inertia within its tolerance hid a counterweight 13 % off; weight 2;
@@ -49,7 +49,7 @@ DC_SCALE = 0.0981  # m/s^2 (10 mg): the standstill mean's difference in these un
 KINEMATIC = ("position", "velocity", "motor_torque")
 KINEMATIC_HZ = 2.0  # the kinematic channels are compared below this frequency
 PHASES = ("jerk_in", "constant_acceleration", "jerk_out", "constant_speed", "deceleration")
-STEADY = ("constant_acceleration", "constant_speed", "deceleration")  # the torque's levels
+LEVELS = ("constant_acceleration", "constant_speed", "deceleration")  # the torque's levels
 _RMS_FLOOR, _PSD_FLOOR = 1e-5, 1e-12
 MIN_SPECTRAL_S = 2.0  # phases shorter than this give p2p features only
 TRAVEL_SPEED = 0.2  # travel spectra: while the car moves at this share of its top speed
@@ -179,7 +179,7 @@ def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
                 np.mean(b[axis][mb]))) / DC_SCALE, WEIGHTS["mean"])
     if a.has("motor_torque") and b.has("motor_torque"):
         scale = max(float(np.sqrt(np.mean(a["motor_torque"] ** 2))), 1e-9)
-        for phase in STEADY:
+        for phase in LEVELS:
             if phase in ka["phases"] and phase in kb["phases"]:
                 (a0, a1), (b0, b1) = ka["phases"][phase], kb["phases"][phase]
                 ma, mb = (a.t >= a0) & (a.t <= a1), (b.t >= b0) & (b.t <= b1)

@@ -1,0 +1,103 @@
+"""The grouped significance test against Monte Carlo (no simulation): its p follows the
+exact null of correlated features, a null residual passes about as often as the false-alarm
+rate says, a gap in three of 200 features that J averages away is caught, and the
+tolerance draws' signs estimate a feature's tolerance variance better than random signs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.stats import chi2
+
+from cosim.diagnosis.nominal import sign_design
+from cosim.diagnosis.residual import Residual
+from cosim.diagnosis.significance import every_group, group_test, strongest
+
+
+def _correlated(rng, noise, tol, draws):
+    """Draws of features with variance 1 each: a diagonal noise part and the tolerance
+    draws' outer products (the null `group_test` assumes)."""
+    k = tol.shape[0]
+    e = rng.standard_normal((draws, tol.shape[1])) * np.sqrt(noise)[None, :]
+    return e + rng.standard_normal((draws, k)) @ tol / np.sqrt(k)
+
+
+@pytest.mark.parametrize("shares", [(0.9, 0.1), (0.2, 0.8), (0.5, 0.5)])
+def test_a_groups_p_follows_the_null_of_correlated_features(shares):
+    """Six features, their tolerance part from four draws pointing one way or several: the
+    share of null sums beyond the p = 0.01 and 0.001 points is that (Satterthwaite's two
+    moments; a binomial 3 sd for 40000 draws, and 30 % for the tail's approximation)."""
+    rng = np.random.default_rng(5)
+    n, k = 6, 4
+    tol = rng.standard_normal((k, n))
+    tol *= np.sqrt(shares[1] / np.mean(tol ** 2, axis=0))[None, :]  # mean square: the share
+    noise = 1.0 - np.mean(tol ** 2, axis=0)
+    z = _correlated(rng, noise, tol, 40000)
+    _, c, nu, _ = group_test(z[0], tol, noise)  # the null's c and nu: the same for every z
+    p = chi2.sf(np.sum(z ** 2, axis=1) / c, nu)
+    for level in (0.01, 0.001):
+        sd = np.sqrt(level * (1 - level) / len(p))
+        assert abs(np.mean(p < level) - level) < 3 * sd + 0.3 * level, (level, np.mean(p < level))
+
+
+def _keys():
+    """A recording's 200 features as the gap names them: three channels, phases, bands."""
+    keys = [("rec", ch, ph, f"band_{b}Hz") for ch in ("acc_x", "acc_y", "acc_z")
+            for ph in ("constant_speed", "deceleration") for b in range(30)]
+    keys += [("rec", "acc_z", ph, m) for ph in ("jerk_in", "jerk_out") for m in ("p2p", "a95")]
+    keys += [("rec", "motor_torque", ph, "level") for ph in
+             ("constant_acceleration", "constant_speed", "deceleration")]
+    return keys + [("rec", "motor_torque", "ride", "rms_difference")] + [
+        ("rec", "acc_z", "moving", f"travel_{b}/m") for b in range(13)]
+
+
+def test_a_null_passes_at_the_false_alarm_rate_and_a_concentrated_gap_is_caught():
+    rng = np.random.default_rng(11)
+    keys = _keys()
+    n = len(keys)
+    torque = np.array([k[1] == "motor_torque" for k in keys])
+    tol = np.zeros((4, n))
+    tol[:, torque] = 0.8 * rng.choice([-1.0, 1.0], size=(4, 1))  # the masses: all together
+    noise = 1.0 - np.mean(tol ** 2, axis=0)
+    white = np.ones(n)
+    draws = [Residual(keys, t, np.ones(n)) for t in tol]
+    passed = 0
+    for z in _correlated(rng, noise, tol, 400):
+        passed += strongest(every_group(Residual(keys, z, np.ones(n)), white, draws), 0.02)[0]
+    assert passed <= 8 + 3 * np.sqrt(8), passed  # a false-alarm rate of 0.02 at most
+    # the torque's four features 5 sd off, the rest noise: J = mean square about 1.4
+    z = _correlated(rng, noise, tol, 1)[0] + 5.0 * torque
+    assert np.mean(z ** 2) < 1.6
+    found, best = strongest(every_group(Residual(keys, z, np.ones(n)), white, draws), 0.001)
+    assert found and best.group[1] == "motor_torque", best
+    # one band lifted 4 sd in both phases it has: the measure across phases catches it
+    z = _correlated(rng, noise, tol, 1)[0]
+    band = np.array([k[1] == "acc_y" and k[3] == "band_12Hz" for k in keys])
+    found, best = strongest(every_group(Residual(keys, z + 4.5 * band, np.ones(n)), white, draws),
+                            0.001)
+    assert found and best.group == ("rec", "acc_y", "band_12Hz"), best
+
+
+def test_orthogonal_tolerance_signs_estimate_the_variance_better_than_random_ones():
+    """A feature moved by three of the eight tolerances (the car's masses and the
+    counterweight's move the torque), linearly: the mean square of its change over four
+    designed draws as an estimate of the sum of squares, against four random-sign draws
+    and the two random ones before, over many seeds: all unbiased, the designed one never
+    counts a pair twice (two random draws aligned the three masses in every case)."""
+    rng = np.random.default_rng(3)
+    est = {"design": [], "random4": [], "random2": []}
+    for seed in range(2000):
+        a = np.zeros(8)
+        a[rng.choice(8, 3, replace=False)] = rng.standard_normal(3)
+        truth = float(np.sum(a ** 2))
+        s = sign_design(8, 4, seed)
+        assert len({tuple(c) for c in s.T * s[0][:, None]}) == 8  # no column repeats
+        est["design"].append(np.mean((s @ a) ** 2) / truth - 1)
+        for k in (4, 2):
+            est[f"random{k}"].append(np.mean((rng.choice([-1.0, 1.0], (k, 8)) @ a) ** 2)
+                                     / truth - 1)
+    err = {k: np.sqrt(np.mean(np.square(v))) for k, v in est.items()}
+    assert all(abs(np.mean(v)) < 0.05 for v in est.values()), err
+    assert err["design"] < 0.8 * err["random4"] and err["random4"] < 0.8 * err["random2"], err
+    # the worst: four random signs can triple a feature's variance, the design double it
+    assert max(est["design"]) <= 1.0 + 1e-9 < max(est["random4"]), err

@@ -78,6 +78,17 @@ def test_a_rerun_resumes_and_keeps_its_seed(bench, monkeypatch):
         gap_benchmark(out, only=["99_nothing"], log=lambda m: None)
 
 
+def test_the_threshold_sweep_makes_the_verdicts_again_without_a_run(bench):
+    from cosim.benchmark.sweep import FACTORS, SIGNIFICANCE, VERDICT, sweep
+
+    out, s = bench
+    result = sweep(out)
+    assert result["cases"] == 3 and result["replayed_as_run"] == 3  # as run: as diagnosed
+    assert len(result["rows"]) == len(FACTORS) * len(VERDICT + SIGNIFICANCE)
+    assert result["as_run"]["top1"] == s["top1"]
+    assert "| min_shrink | 1.2 |" in (out / "sweep.md").read_text()
+
+
 def test_the_cases_cover_every_effect_twice_and_follow_their_seed(tmp_path):
     book = load_book()
     specs = truth_specs(book, tmp_path)

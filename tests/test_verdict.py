@@ -60,3 +60,32 @@ def test_a_cause_that_leaves_a_feature_it_moves_far_off_is_not_named():
     assert v["verdict"] == "unexplained"
     assert verdict([_cand(["tilt"], 1.2, 1.5, z=8.0)], _base(), [], CATALOGUE)["verdict"] == \
         "tilt"  # unless it closes 90 % or more
+
+
+def test_a_verdict_made_again_from_diagnosis_json_moves_with_its_threshold():
+    """`cosim gap-benchmark --sweep` makes verdicts again from what a diagnosis kept: a
+    candidate closing 45 % of the held-out excess J is named at min_shrink 0.4 and not at
+    1.2 x; a stricter significance turns the diagnosis to "no significant gap"."""
+    from dataclasses import replace
+
+    from cosim.benchmark.sweep import replay
+    from cosim.diagnosis.result import DiagnosisResult
+    from cosim.diagnosis.thresholds import THRESHOLDS
+
+    cand = _cand(["tilt"], 5.5, 5.95)  # shrinks 0.5 fitted and 0.45 held out from J 10
+    base = _base()
+    v = verdict([cand], base, [], CATALOGUE)
+    result = DiagnosisResult(
+        ["fit"], ["held"], False, 2.0, 1.0, 2.0, 1.0, base.j0, 1.0, base.h_j0, 1.0, 3.0, [],
+        [], verdict=v["verdict"], causes=v["causes"], chosen=v["chosen"],
+        candidates=v["candidates"], held_features=100,
+        significance={"p": 1e-9, "groups": 300})
+    assert result.verdict == "tilt"
+    again = DiagnosisResult.from_json(result.to_json())
+    assert replay(again, THRESHOLDS, CATALOGUE).verdict == "tilt"
+    stricter = replace(THRESHOLDS, min_shrink=1.2 * THRESHOLDS.min_shrink)
+    assert replay(again, stricter, CATALOGUE).verdict == "unexplained"
+    # G at 2 floors passes `significant` (1.3) but not 2.4; the group test's p does not
+    tight = replace(THRESHOLDS, significant=2.4, false_alarm=1e-12)
+    assert replay(again, tight, CATALOGUE).verdict == "no significant gap"
+    assert replay(again, replace(THRESHOLDS, significant=2.4), CATALOGUE).verdict == "tilt"

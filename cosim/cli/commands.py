@@ -303,6 +303,12 @@ def cmd_diagnose(args: argparse.Namespace) -> int:
 def cmd_gap_benchmark(args: argparse.Namespace) -> int:
     from cosim.benchmark.gap_benchmark import TRUTH_DIR, gap_benchmark
 
+    if args.sweep:
+        from cosim.benchmark.sweep import sweep
+
+        sweep(Path(args.out), Path(args.truth) if args.truth else None)
+        print(f"wrote {Path(args.out) / 'sweep.md'} and sweep.json")
+        return 0
     gap_benchmark(Path(args.out), args.cases, args.seed, args.workers,
                   Path(args.truth) if args.truth else TRUTH_DIR, args.only or None,
                   rescore=args.rescore)

@@ -221,6 +221,9 @@ def parser() -> argparse.ArgumentParser:
                     "benchmarks/truth)")
     gb.add_argument("--rescore", action="store_true", help="score finished cases again "
                     "from their diagnosis")
+    gb.add_argument("--sweep", action="store_true", help="no run: the finished cases' "
+                    "verdicts again with each decision threshold at 0.8 and 1.2 x "
+                    "(DIR/sweep.md)")
     gb.set_defaults(fn=cmd_gap_benchmark)
     ip = sub.add_parser("import-ssp", help="an SSP 1.0 package read back into a spec")
     ip.add_argument("ssp")

@@ -90,6 +90,7 @@ class Diagnosis:
             base.floor, base.h0.total(), base.h_floor, base.j0, base.j_floor, base.h_j0,
             base.h_j_floor, float(z.max()), where(base.r0, base.white),
             [w for r in fits + holds for w in r.warnings], log=runs.log)
+        result.held_features = len(base.h0.keys)
         gap_left, result.significance = significant(base, t)
         if not gap_left:
             return self._end(result, verdict="no significant gap")

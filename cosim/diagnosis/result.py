@@ -66,6 +66,7 @@ class DiagnosisResult:
     failed_runs: list[str] = field(default_factory=list)  # what the failed simulations said
     summary: str = ""
     significance: dict = field(default_factory=dict)  # the group test with the least p
+    held_features: int = 0  # the held-out residual's features (the verdict counts them)
 
     def to_json(self) -> dict:
         out = {_JSON.get(k, k): v for k, v in asdict(self).items()}

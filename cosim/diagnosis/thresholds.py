@@ -23,7 +23,7 @@ class Thresholds:
     most (a mode moved by a quarter of its frequency is not: the fit handles that)."""
     shortlist: int = 3
     """Effects fitted after screening, the best predicted first: a fit costs 2-6 runs, and
-    the budget (40) holds three after 10 nominal and about 17 screening runs."""
+    the budget (40) holds three after 14 nominal and about 17 screening runs."""
     shortlist_shrink: float = 0.15
     """A screened effect is fitted only if its linear prediction closes this share of the
     excess J: below it no benchmark cause was ever named (seed 1639422924)."""

@@ -101,3 +101,22 @@ def test_orthogonal_tolerance_signs_estimate_the_variance_better_than_random_one
     assert err["design"] < 0.8 * err["random4"] and err["random4"] < 0.8 * err["random2"], err
     # the worst: four random signs can triple a feature's variance, the design double it
     assert max(est["design"]) <= 1.0 + 1e-9 < max(est["random4"]), err
+
+
+def test_two_rides_are_tested_together_draw_by_draw():
+    """The fitting and the held-out recording joined: a channel over both rides is a group
+    of its own, and a joined tolerance draw is the same draw in both rides."""
+    from cosim.diagnosis.significance import families, joined
+
+    keys = _keys()
+    n = len(keys)
+    fit = Residual([("fit", *k[1:]) for k in keys], np.zeros(n), np.ones(n))
+    held = Residual([("held", *k[1:]) for k in keys], np.ones(n), np.ones(n))
+    draws = [Residual(fit.keys, np.full(n, 0.1 * k), np.ones(n)) for k in range(4)]
+    h_draws = [Residual(held.keys, np.full(n, 0.2 * k), np.ones(n)) for k in range(4)]
+    r, white, tol = joined([(fit, np.ones(n), draws), (held, 2 * np.ones(n), h_draws)])
+    assert len(r.keys) == 2 * n and white[n] == 2.0 and len(tol) == 4
+    assert tol[3].values[0] == pytest.approx(0.3) and tol[3].values[n] == pytest.approx(0.6)
+    groups = families(r.keys)
+    assert len(groups[("rides", "motor_torque", "level")]) == 6
+    assert ("rides", "acc_z") in groups and ("rides", "acc_z") not in families(fit.keys)

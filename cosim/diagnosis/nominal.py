@@ -14,7 +14,7 @@ import numpy as np
 
 from cosim.diagnosis.residual import Residual, floor_of, residual, whitening
 from cosim.diagnosis.runs import Recording, Runs, plain_value, sensor_noise
-from cosim.diagnosis.significance import every_group, strongest
+from cosim.diagnosis.significance import every_group, joined, strongest
 from cosim.errors import DiagnoseError
 from cosim.gap.metric import gap, shrink
 from cosim.spec.load import load_spec
@@ -142,8 +142,8 @@ def significant(base: Baseline, t) -> tuple[bool, dict]:
     and tolerances give but at the rate `false_alarm` (`significance`); and the group test
     with the least p, as a row for the result."""
     z = np.sqrt(base.white) * np.abs(base.r0.values)
-    found = every_group(base.r0, base.white, base.tol_fit) + every_group(
-        base.h0, base.h_white, base.tol_held)
+    found = every_group(*joined([(base.r0, base.white, base.tol_fit),
+                                 (base.h0, base.h_white, base.tol_held)]))
     grouped, best = strongest(found, t.false_alarm)
     row = {**best.row(), "groups": len(found), "passes": grouped} if best else {}
     return not (base.r0.total() < t.significant * base.floor and

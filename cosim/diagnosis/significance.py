@@ -1,21 +1,22 @@
-"""Whether the nominal model leaves a gap: the features tested jointly and in groups, so a
-gap in a few features is not averaged away by hundreds of quiet ones.
+"""Whether the nominal model leaves a gap: the features tested jointly and in groups, so a gap
+in a few features is not averaged away by hundreds of quiet ones.
 
-A group's statistic is the sum of its features' squares in units of their scatter. Under
-the null (the recording is the model with other noise and parameters within their
-tolerances) the features of a group are correlated: the tolerance draws move them together
-(a heavier car moves the motor torque's level in every phase). The group's null is taken as
-the sum of squares of correlated unit normals, S ~ c chi2(nu) with the first two moments of
-the exact one (Satterthwaite): c = tr(R^2) / tr(R), nu = tr(R)^2 / tr(R^2), R the features'
+A group's statistic is the sum of its features' squares in units of their scatter. Under the
+null (the recording is the model with other noise and parameters within their tolerances)
+the features of a group are correlated: the tolerance draws move them together (a heavier
+car moves the motor torque's level in every phase). The group's null is taken as the sum of
+squares of correlated unit normals, S ~ c chi2(nu) with the first two moments of the exact
+one (Satterthwaite): c = tr(R^2) / tr(R), nu = tr(R)^2 / tr(R^2), R the features'
 correlation, the noise part diagonal and the tolerance part the draws' outer products. The
 groups, in four families: every feature of a recording together; a channel; a channel in one
 phase; one measure of a channel across the phases (a mode at one frequency lifts its band in
-every phase). Each group's p is compared with `false_alarm` divided by the number of groups
-looked at (Bonferroni: the chance that any group of a null recording passes is at most
-`false_alarm`).
+every phase); and, with several recordings, a channel and a measure over all of them. Each
+group's p is compared with `false_alarm` divided by the number of groups looked at
+(Bonferroni: the chance that any group of a null recording passes is at most `false_alarm`).
 
 Pure: no simulation. Preconditions: the residual, the whitening and the tolerance draws
-share keys (`nominal.nominal` makes them so).
+share keys (`nominal.nominal` makes them so); `joined` puts the fitting and the held-out
+recordings' into one, draw by draw.
 """
 
 from __future__ import annotations
@@ -47,11 +48,19 @@ class Test:
 
 def families(keys: list[tuple]) -> dict[tuple, list[int]]:
     """(family, group) -> the indices of its features; a key is (recording, channel, phase,
-    measure); a measure's family joins its phases (`band_3.16Hz`, `p2p`, `level` ...)."""
+    measure); a measure's family joins its phases (`band_3.16Hz`, `p2p`, `level` ...); with
+    two recordings or more, a channel and a channel's measure over all of them too (the
+    tolerance draws are one elevator's, the same in every ride: a friction the model lacks
+    moves the torque's level one way going down and the other going up, across what a mass
+    within its tolerance moves alike in both)."""
     out: dict[tuple, list[int]] = {}
+    several = len({k[0] for k in keys}) > 1
     for i, (rec, channel, phase, measure) in enumerate(keys):
-        for group in (("recording", rec), ("channel", rec, channel),
-                      ("phase", rec, channel, phase), ("measure", rec, channel, measure)):
+        groups = [("recording", rec), ("channel", rec, channel),
+                  ("phase", rec, channel, phase), ("measure", rec, channel, measure)]
+        if several:
+            groups += [("rides", channel), ("rides", channel, measure)]
+        for group in groups:
             out.setdefault(group, []).append(i)
     return out
 
@@ -84,6 +93,20 @@ def every_group(r: Residual, white: np.ndarray, tol: list[Residual]) -> list[Tes
         s, c, nu, p = group_test(z[idx], t[:, idx], noise[idx])
         out.append(Test(family, tuple(group), len(idx), s, c, nu, p))
     return out
+
+
+def joined(parts: list[tuple[Residual, np.ndarray, list[Residual]]]
+           ) -> tuple[Residual, np.ndarray, list[Residual]]:
+    """Residuals, whitenings and tolerance draws of several sets of recordings as one (the
+    draws k of each are one draw of the elevator's parameters)."""
+    keys = [k for r, _, _ in parts for k in r.keys]
+    values = np.concatenate([r.values for r, _, _ in parts])
+    weights = np.concatenate([r.weights for r, _, _ in parts])
+    white = np.concatenate([w for _, w, _ in parts])
+    draws = min(len(t) for _, _, t in parts)
+    tol = [Residual(keys, np.concatenate([t[k].values for _, _, t in parts]), weights)
+           for k in range(draws)]
+    return Residual(keys, values, weights), white, tol
 
 
 def strongest(found: list[Test], false_alarm: float) -> tuple[bool, Test | None]:

@@ -139,14 +139,17 @@ class Diagnosis:
 
     def _held_out(self, cands: list[Candidate], base: Baseline, seed: int) -> None:
         """Each candidate whose fit could name it, run on the held-out recordings (no run
-        for the others): a pair first, then its first effect alone; where the pair closes
-        the held-out gap to the floor and beats its first by pair_beats, no single one can
-        do better beyond the noise, and the others are not run."""
+        for the others): a pair first, then its first effect alone, then the others, the
+        least fitted J first; where the pair closes the held-out gap to the floor and beats
+        its first by pair_beats, no single one can do better beyond the noise, and the
+        others are not run."""
         runs, t = self.runs, self.t
         j0, h_j0 = base.j0, base.h_j0
         pair = next((c for c in cands if len(c.effects) > 1), None)
         first = pair.effects[:1] if pair else ()
-        todo = sorted(cands, key=lambda c: (c is not pair, c.effects != first))
+        # then the better fits first: where the budget runs out, the best fit was checked
+        # (a slot ripple fitted 0.71 was left unchecked behind a supply ripple's 0.65)
+        todo = sorted(cands, key=lambda c: (c is not pair, c.effects != first, c.fit_j))
         for i, c in enumerate(todo):
             if base.shrink_j(j0, c.fit_j) < t.min_shrink:
                 continue

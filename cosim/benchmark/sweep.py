@@ -128,24 +128,26 @@ def sweep(out: Path, truth_dir: Path | None = None) -> dict:
     if not done:
         raise BenchmarkError(f"{out}: no finished case to sweep")
 
-    def summary(t: Thresholds) -> tuple[dict, int]:
-        rows, changed = [], 0
+    def summary(t: Thresholds) -> tuple[dict, int, int]:
+        rows, changed, reopened = [], 0, 0
         for c, r, kept in done:
             again = replay(r, t, catalogue)
             changed += again.verdict != r.verdict
+            reopened += r.verdict == "no significant gap" and bool(r.significance) and \
+                _gap_left(r, t)
             rows.append({**score(c, again, catalogue), "seconds": kept.get("seconds", 0.0),
                          "truth_observability": kept.get("truth_observability")})
-        return summarise(rows), changed
+        return summarise(rows), changed, reopened
 
-    base, moved = summary(THRESHOLDS)
+    base, moved, _ = summary(THRESHOLDS)
     result = {"seed": json.loads(seed_file.read_text())["seed"], "cases": len(done),
               "replayed_as_run": len(done) - moved, "as_run": base, "rows": []}
     for name in VERDICT + SIGNIFICANCE:
         for f in FACTORS:
             value = getattr(THRESHOLDS, name) * f
-            s, changed = summary(replace(THRESHOLDS, **{name: value}))
+            s, changed, reopened = summary(replace(THRESHOLDS, **{name: value}))
             result["rows"].append({"threshold": name, "factor": f, "value": value,
-                                   "changed": changed, "summary": s})
+                                   "changed": changed, "reopened": reopened, "summary": s})
     (out / "sweep.json").write_text(json.dumps(result, indent=1, default=str))
     (out / "sweep.md").write_text(markdown(result))
     return result
@@ -164,10 +166,13 @@ def markdown(s: dict) -> str:
     lines = [f"# Threshold sweep, seed {s['seed']}, {s['cases']} cases",
              "", f"The verdicts made again at the thresholds as run match {s['replayed_as_run']} "
              f"of {s['cases']} diagnoses' own.", "",
-             "| threshold | x | value | verdicts changed | top-1 | median held-out shrink | "
-             "within 2 sd | false attributions |", "|---|---|---|---|---|---|---|---|",
-             f"| (as run) | 1 | | 0 | {cells(s['as_run'])} |"]
+             "'would go on': cases stopped at \"no significant gap\" that this threshold "
+             "would have screened (not replayed: their verdicts need the runs).", "",
+             "| threshold | x | value | verdicts changed | would go on | top-1 | "
+             "median held-out shrink | within 2 sd | false attributions |",
+             "|---|---|---|---|---|---|---|---|---|",
+             f"| (as run) | 1 | | 0 | 0 | {cells(s['as_run'])} |"]
     for row in s["rows"]:
         lines.append(f"| {row['threshold']} | {row['factor']} | {row['value']:.4g} | "
-                     f"{row['changed']} | {cells(row['summary'])} |")
+                     f"{row['changed']} | {row['reopened']} | {cells(row['summary'])} |")
     return "\n".join(lines) + "\n"

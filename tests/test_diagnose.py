@@ -21,6 +21,7 @@ from elevator_helpers import SPECS
 from scipy.signal import iirpeak, lfilter
 
 from cosim.diagnosis.report import run_diagnose
+from cosim.diagnosis.thresholds import THRESHOLDS
 from cosim.master.run import simulate
 from cosim.rides.synthetic import write_recording
 
@@ -163,7 +164,8 @@ def test_a_null_pair_has_no_significant_gap(recordings, tmp_path):
     r = run_diagnose(E1, [recordings["null"]], [recordings["null_held"]], tmp_path,
                      figures=False)
     assert r.verdict == "no significant gap" and r.causes == []
-    assert r.simulations == 10  # 3 noise seeds and 2 tolerance draws, 2 rides
+    t = THRESHOLDS  # the nominal, its noise replicas and tolerance draws, each for 2 rides
+    assert r.simulations == 2 * (1 + t.replicas + t.tolerance_draws) == 14
     # without a held-out recording: the two parts of the one ride, and it says so
     r = run_diagnose(E1, [recordings["null"]], [], tmp_path / "split", figures=False)
     assert r.split and "no held-out recording" in r.summary

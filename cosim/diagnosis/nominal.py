@@ -59,6 +59,10 @@ def nominal(runs: Runs, tolerances: dict[str, float]) -> Baseline:
     """The recordings' own sensor noise (from standstill), the nominal runs and their
     replicas: the baseline."""
     fits, holds, seed = runs.fits, runs.holds, runs.seed
+    # every run of this stage at once (the workers share them; each later call finds its
+    # rides made): one recording each side would otherwise run its replicas one by one
+    runs.sims.rides([(rec, sets, sd) for sets, sd in _replica_jobs(runs, tolerances)
+                     for rec in fits + holds])
     for rec in fits + holds:  # the recordings' own sensor noise, from standstill
         rec.sensor_sd = {}
         rec.sensor_sd = sensor_noise(rec.ride, runs.sims.rides([(rec, {}, seed)])[0])
@@ -84,11 +88,8 @@ def replicas(runs: Runs, tolerances: dict[str, float], recs: list[Recording],
     the same for every recording: one elevator."""
     b = runs.sims.rides([(r, {}, runs.seed) for r in recs])
     noise, tol = [], []
-    jobs = [({}, runs.seed + k, noise) for k in range(1, runs.t.replicas + 1)]
-    if tolerances:
-        jobs += [(jitter(runs, tolerances, k), runs.seed, tol)
-                 for k in range(1, runs.t.tolerance_draws + 1)]
-    for sets, seed, into in jobs:
+    for i, (sets, seed) in enumerate(_replica_jobs(runs, tolerances)[1:]):
+        into = noise if i < runs.t.replicas else tol
         a = runs.sims.rides([(r, sets, seed) for r in recs])
         if any(x is None for x in a + b):
             last = runs.sims.errors[-1] if runs.sims.errors else "?"
@@ -96,6 +97,16 @@ def replicas(runs: Runs, tolerances: dict[str, float], recs: list[Recording],
         into.append(residual([gap(x, y, r.part) for r, x, y in zip(recs, a, b)],
                              [r.label for r in recs], keys))
     return noise, tol
+
+
+def _replica_jobs(runs: Runs, tolerances: dict[str, float]) -> list[tuple[dict, int]]:
+    """The nominal stage's settings and seeds: the nominal, its noise replicas, its
+    tolerance draws (none without tolerances)."""
+    jobs = [({}, runs.seed)] + [({}, runs.seed + k) for k in range(1, runs.t.replicas + 1)]
+    if tolerances:
+        jobs += [(jitter(runs, tolerances, k), runs.seed)
+                 for k in range(1, runs.t.tolerance_draws + 1)]
+    return jobs
 
 
 def sign_design(n: int, draws: int, seed: int) -> np.ndarray:

@@ -89,3 +89,23 @@ def test_a_verdict_made_again_from_diagnosis_json_moves_with_its_threshold():
     tight = replace(THRESHOLDS, significant=2.4, false_alarm=1e-12)
     assert replay(again, tight, CATALOGUE).verdict == "no significant gap"
     assert replay(again, replace(THRESHOLDS, significant=2.4), CATALOGUE).verdict == "tilt"
+
+
+def test_a_nominal_run_that_fails_stops_the_diagnosis_with_its_error():
+    """A nominal ride the model cannot run (here a stand-in for the pool of simulations)
+    ends the diagnosis with one line that carries the run's own error, not an
+    AttributeError from the sensor-noise estimate that needs the ride."""
+    from types import SimpleNamespace
+
+    import pytest
+
+    from cosim.diagnosis.nominal import nominal
+    from cosim.diagnosis.thresholds import THRESHOLDS
+    from cosim.errors import DiagnoseError
+
+    sims = SimpleNamespace(errors=["CheckError: spec.yaml: components.car.fmu: not built"])
+    sims.rides = lambda jobs: [None for _ in jobs]
+    rec = SimpleNamespace(label="fit1", ride=None)
+    runs = SimpleNamespace(fits=[rec], holds=[rec], seed=1, t=THRESHOLDS, sims=sims)
+    with pytest.raises(DiagnoseError, match="does not run these rides: CheckError: spec"):
+        nominal(runs, {})

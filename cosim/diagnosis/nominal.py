@@ -63,6 +63,9 @@ def nominal(runs: Runs, tolerances: dict[str, float]) -> Baseline:
     # rides made): one recording each side would otherwise run its replicas one by one
     runs.sims.rides([(rec, sets, sd) for sets, sd in _replica_jobs(runs, tolerances)
                      for rec in fits + holds])
+    if any(r is None for r in runs.sims.rides([(rec, {}, seed) for rec in fits + holds])):
+        last = runs.sims.errors[-1] if runs.sims.errors else "?"
+        raise DiagnoseError(f"the nominal model does not run these rides: {last[:600]}")
     for rec in fits + holds:  # the recordings' own sensor noise, from standstill
         rec.sensor_sd = {}
         rec.sensor_sd = sensor_noise(rec.ride, runs.sims.rides([(rec, {}, seed)])[0])

@@ -23,6 +23,7 @@ from pathlib import Path
 from cosim.benchmark.cases import Case, load_book, make_cases, truth_specs
 from cosim.benchmark.score import score, summarise
 from cosim.diagnosis.catalogue import load_catalogue
+from cosim.diagnosis.nominal import beyond_floor
 from cosim.diagnosis.result import Candidate, DiagnosisResult
 from cosim.diagnosis.thresholds import THRESHOLDS, Thresholds
 from cosim.diagnosis.verdict import verdict
@@ -85,10 +86,8 @@ def _candidate(row: dict) -> Candidate:
 def _gap_left(r: DiagnosisResult, t: Thresholds) -> bool:
     """The significance test again, from what the diagnosis kept (`nominal.significant`)."""
     sig = r.significance or {}
-    grouped = bool(sig) and sig["p"] * sig["groups"] < t.false_alarm
-    return not (r.gap_before < t.significant * r.floor and
-                r.held_gap_before < t.significant * r.held_floor and r.max_z < t.max_z and
-                not grouped)
+    return beyond_floor(r.gap_before, r.floor, r.held_gap_before, r.held_floor, r.max_z,
+                        sig["p"] * sig["groups"] if sig else 1.0, t)
 
 
 def replay(r: DiagnosisResult, t: Thresholds, catalogue: dict) -> DiagnosisResult:

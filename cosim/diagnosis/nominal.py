@@ -70,8 +70,6 @@ def nominal(runs: Runs, tolerances: dict[str, float]) -> Baseline:
         rec.sensor_sd = {}
         rec.sensor_sd = sensor_noise(rec.ride, runs.sims.rides([(rec, {}, seed)])[0])
     nom, h_nom = runs.gaps(fits, [{}], seed)[0], runs.gaps(holds, [{}], seed)[0]
-    if nom is None or h_nom is None:
-        raise DiagnoseError("the nominal model does not run these rides")
     r0, h0 = runs.on(fits, nom), runs.on(holds, h_nom)
     (floors, tol) = replicas(runs, tolerances, fits, r0.keys)
     (h_floors, h_tol) = replicas(runs, tolerances, holds, h0.keys)
@@ -160,9 +158,17 @@ def significant(base: Baseline, t) -> tuple[bool, dict]:
                                  (base.h0, base.h_white, base.tol_held)]))
     grouped, best = strongest(found, t.false_alarm)
     row = {**best.row(), "groups": len(found), "passes": grouped} if best else {}
-    return not (base.r0.total() < t.significant * base.floor and
-                base.h0.total() < t.significant * base.h_floor and z.max() < t.max_z and
-                not grouped), row
+    return beyond_floor(base.r0.total(), base.floor, base.h0.total(), base.h_floor,
+                        float(z.max()), best.p * len(found) if best else 1.0, t), row
+
+
+def beyond_floor(g: float, floor: float, h_g: float, h_floor: float, max_z: float,
+                 p_groups: float, t) -> bool:
+    """`significant`'s decision from its numbers (the threshold sweep makes it again from
+    diagnosis.json): G and held-out G against their floors, the largest feature's z, and
+    the least group p times the groups looked at."""
+    return not (g < t.significant * floor and h_g < t.significant * h_floor and
+                max_z < t.max_z and not p_groups < t.false_alarm)
 
 
 def left_gap(res: Residual | None, base: Baseline, t) -> bool:
@@ -171,5 +177,5 @@ def left_gap(res: Residual | None, base: Baseline, t) -> bool:
         float(np.max(np.sqrt(base.white) * np.abs(res.values))) >= t.max_z
 
 
-__all__ = ["Baseline", "Stage", "jitter", "left_gap", "nominal", "replicas",
+__all__ = ["Baseline", "Stage", "beyond_floor", "jitter", "left_gap", "nominal", "replicas",
            "significant"]

@@ -12,6 +12,7 @@ import tracemalloc
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 from elevator_helpers import SPECS
 
@@ -272,8 +273,22 @@ def test_a_crash_outside_isolation_is_named_and_cleaned_up(tmp_path):
         proc.stderr
     r = read_results(out)
     assert r.meta["status"] == "failed" and "SIGSEGV" in r.meta["error"]
-    assert 0.3 < r.time[-1] <= 0.999  # up to the last flush (every 0.2 s of wall time)
+    # every row the run computed, the unflushed ones appended by the watcher: the crash is
+    # in the step from 0.999 s (a 1 ms step), so the last row is the tick at 0.999 s
+    assert abs(r.time[-1] - 0.999) < 1e-9 and np.all(np.diff(r.time) > 0)
+    assert len(r.time) == round(0.999 / 0.001) + 1
     assert ours() <= before
+    # and they are the rows themselves: the same spec run in memory to 0.999 s, bit for bit
+    # (but its last row, where a run that ends there samples every column)
+    from cosim.master.run import simulate_in_memory
+
+    mem, _ = simulate_in_memory(spec, stop_time=0.999)
+    assert mem.time.tolist() == r.time.tolist() and set(mem.columns) == set(r.columns)
+    for name in mem.columns:
+        np.testing.assert_array_equal(mem.columns[name][:-1], r.columns[name][:-1],
+                                      err_msg=name)
+        if not np.isnan(r.columns[name][-1]):
+            assert mem.columns[name][-1] == r.columns[name][-1], name
 
 
 def test_a_full_disk_names_the_file_and_the_sidecar_still_says_failed(fixture_fmus, tmp_path,

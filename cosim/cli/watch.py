@@ -16,19 +16,19 @@ import yaml
 
 from cosim.files import write_atomic
 from cosim.fmi.unzip import clear, sweep
-from cosim.master import beacon
+from cosim.master import beacon, spill
 
 
 def watched(run: Callable[[], int]) -> int:
     """`run()` in a forked child; its exit code, or 1 with a message where it died."""
-    page = beacon.open_page()
+    page, area = beacon.open_page(), spill.open_area()
     sys.stdout.flush()
     sys.stderr.flush()
     parent = os.getpid()
     pid = os.fork()
     if pid == 0:  # the child: the run, then leave as the console script does
         _die_with(parent)
-        beacon.CURRENT = page
+        beacon.CURRENT, spill.CURRENT = page, area
         code = 1
         try:
             code = run()
@@ -62,6 +62,10 @@ def watched(run: Callable[[], int]) -> int:
     where = f"in component {component!r} at t = {t:.6g} s" if component else "before any step"
     what = f"the run's process died ({sig}) {where}"
     if csv and Path(csv).with_suffix(".yaml").is_file():
+        try:  # the rows the run had computed and not yet written
+            spill.rescue(area, Path(csv))
+        except OSError as exc:
+            what += f"; its last rows could not be appended to {csv} ({exc.strerror or exc})"
         _fix_sidecar(Path(csv).with_suffix(".yaml"), what)
     print(f"error: {what}; the rows it recorded are kept (`isolate: true` on that component "
           "runs it in a process of its own)", file=sys.stderr)

@@ -6,10 +6,12 @@ per recorded variable; a variable recorded at a coarser interval leaves its cell
 rows between its samples.
 Rows gather in a fixed block and go to the file when the block is full or when
 `flush_interval` seconds of wall time have passed, so memory does not grow with the run and
-a run killed from outside loses at most that much. A sidecar YAML with the same stem
-carries units, intervals, the spec, seeds, FMU hashes, the package version and the status.
-String variables go to a change log beside it, `STEM.strings.csv` (time, variable, value:
-a row where a value differs from the one logged before, at the sampled ticks).
+a run killed from outside loses at most that much (a `cosim run` whose process dies in an
+FMU's native code loses none: the watcher writes the rest, `cosim.master.spill`). A sidecar
+YAML with the same stem carries units, intervals, the spec, seeds, FMU hashes, the package
+version and the status. String variables go to a change log beside it, `STEM.strings.csv`
+(time, variable, value: a row where a value differs from the one logged before, at the
+sampled ticks).
 `MemoryRecorder` keeps the same samples in memory and gives them as `Results` (NaN where a
 column was not sampled), bit for bit what reading the CSV back gives.
 """
@@ -29,7 +31,8 @@ from cosim.errors import RunError, UserError
 from cosim.files import write_atomic
 from cosim.master.execution import Execution, text_of
 from cosim.master.plan import Plan
-from cosim.master.results import Results, strings_path
+from cosim.master.results import Results, csv_lines, strings_path
+from cosim.master.spill import SharedBlock
 
 BLOCK_ROWS = 4096
 FORMAT = "cosim-results/1"
@@ -111,6 +114,7 @@ class _Sampler:
         self.cold = cold
         self.block = np.empty((BLOCK_ROWS, len(cols) + 1))
         self.rows = 0
+        self._shared: SharedBlock | None = None  # where a watcher can reach the block
         # rows where only some groups are due write only their cells, the others empty
         self._patterns: dict[tuple, list[int]] = {}
         self.row_cols: list = [None] * BLOCK_ROWS
@@ -158,9 +162,14 @@ class _Sampler:
                 idx = np.sort(np.concatenate([[0]] + [1 + self.group_cols[d] for d in due]))
                 cols = self._patterns[pattern] = idx.tolist()
             self.row_cols[self.rows] = cols
+            if self._shared is not None:
+                self._shared.mask[self.rows] = False
+                self._shared.mask[self.rows, cols] = True
         if self.string_cols:
             self._log_strings(t)
         self.rows += 1
+        if self._shared is not None:
+            self._shared.count[0] = self.rows
         if self.rows == BLOCK_ROWS or time.perf_counter() - self.last_flush > self.flush_interval:
             self.flush()
 
@@ -202,6 +211,8 @@ class _Sampler:
         if self.rows:
             self._emit(self.block[:self.rows], self.row_cols[:self.rows])
             self.rows = 0
+            if self._shared is not None:
+                self._shared.count[0] = 0
         if self.string_changes:
             self._emit_strings(self.string_changes)
             self.string_changes = []
@@ -215,10 +226,16 @@ class _Sampler:
 
 
 class CsvRecorder(_Sampler):
-    """The results CSV and its sidecar, streamed; the sidecar says how the run ended."""
+    """The results CSV and its sidecar, streamed; the sidecar says how the run ended. In
+    a watched run (`cosim run`) its block lies in the watcher's reach (`spill`), so that a
+    run that dies in native code loses none of its rows."""
 
     def __init__(self, plan: Plan, execution: Execution, path: Path, meta: dict):
         super().__init__(plan, execution, meta)
+        self._shared = SharedBlock.make(*self.block.shape)
+        if self._shared is not None:
+            self.block = self._shared.cells
+            self._shared.mask[:] = True  # every cell, but where a row says otherwise
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.file = open(self.path, "w", encoding="utf-8", newline="\n")
@@ -242,18 +259,8 @@ class CsvRecorder(_Sampler):
                            f"({exc.strerror or exc}); the rows before are kept") from None
 
     def _emit(self, rows: np.ndarray, row_cols: list) -> None:
-        lines = []
-        width = rows.shape[1]
-        for r, cols in zip(rows.tolist(), row_cols):
-            if self.single or len(cols) == width:
-                lines.append(",".join(map(repr, r)))
-            else:
-                cells = [""] * width
-                for i in cols:
-                    cells[i] = repr(r[i])
-                lines.append(",".join(cells))
         try:
-            self.file.write("\n".join(lines).replace("nan", "") + "\n")
+            self.file.write(csv_lines(rows, row_cols, self.single))
             self.file.flush()
         except OSError as exc:  # a full disk, a removed folder: the file named
             raise RunError(f"{self.path}: cannot write the results ({exc.strerror or exc}); "

@@ -32,6 +32,22 @@ class Results:
         return self.meta.get("columns", {}).get(name, {}).get("unit", "")
 
 
+def csv_lines(rows: np.ndarray, row_cols: list, single: bool) -> str:
+    """The rows as results-file lines (`row_cols`: each row's sampled cells; `single`: all).
+    """
+    lines = []
+    width = rows.shape[1]
+    for r, cols in zip(rows.tolist(), row_cols):
+        if single or len(cols) == width:
+            lines.append(",".join(map(repr, r)))
+        else:
+            cells = [""] * width
+            for i in cols:
+                cells[i] = repr(r[i])
+            lines.append(",".join(cells))
+    return "\n".join(lines).replace("nan", "") + "\n"
+
+
 def read_results(path: str | Path) -> Results:
     """Read a results CSV and its sidecar; a file cut short by a crash reads up to its last
     complete row. Empty fields (a column not sampled at that row) read as NaN."""

@@ -32,7 +32,7 @@ CASES = {
     "null": {},
     "slot_torque_ripple": {"drive.ripple_slot": 20.0},
     "supply_torque_ripple": {"drive.ripple_supply": 20.0, "drive.ripple_supply2": 20.0},
-    "sheave_eccentricity": {"hoisting.sheave_eccentricity": 6e-4},
+    "sheave_eccentricity": {"hoisting.sheave_eccentricity_h": 6e-4},
     "rope_stiffness": {"hoisting.rope_factor": 0.6},
     "floor_mode": {"car.floor_frequency": 105.0, "car.floor_damping_ratio": 0.06},
     "motor_mount_stiffness": {"hoisting.mount_stiffness": 1.5e7},

@@ -22,7 +22,7 @@ CASES = {
     "roller_preload 1 mm": ["car.roller_preload=1e-3"],
     "shoe_clearance_x 1 mm": ["car.shoe_clearance_x=1e-3"],
     "flat_roller 0.2 mm": ["car.flat_roller_depth=2e-4"],
-    "sheave_eccentricity 0.3 mm": ["hoisting.sheave_eccentricity=3e-4"],
+    "sheave_eccentricity 0.3 mm": ["hoisting.sheave_eccentricity_h=3e-4"],
     "supply and slot ripple": ["drive.ripple_supply=15", "drive.ripple_slot=10"],
     "energy audit": ["car.energy_audit=1", "hoisting.energy_audit=1"],
 }

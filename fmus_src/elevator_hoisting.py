@@ -17,13 +17,15 @@ the rope force on them and the cable and chain weight on the car. Integration: s
 Euler at a fixed internal step; the brake holds the sheave by stick-slip friction up to its
 torque capacity. White noise (one-sided PSD over 0 .. 1/(2 noise_dt)) acts on the motor.
 
-Sheave eccentricity: the groove circle's centre sits e off the rotation axis, at angle phase
-from the rope's car-side take-off at theta = 0. Turning lifts the circle's centre by
-e sin(theta + phase), which shortens both rope sides like a mount lift (the run-out,
-once per revolution), and moves it sideways by e cos(theta + phase), which lengthens one
-lever arm and shortens the other: an extra torque -e cos(theta + phase) (T_c + T_w). The
-ropes were fitted at rest with the sheave where it stands: the lift at the start is part of
-the rest state.
+Sheave eccentricity: the groove circle's centre sits off the rotation axis, at (e_h, e_v)
+with the sheave at theta = 0 (e_h horizontal, towards the car-side rope's take-off; e_v
+up), and turns with it: at theta, (e_h cos theta - e_v sin theta, e_h sin theta +
+e_v cos theta). Its lift shortens both rope sides like a mount lift (the run-out, once per
+revolution); its horizontal offset lengthens the car side's lever arm and shortens the
+other: an extra torque -(e_h cos theta - e_v sin theta) (T_c + T_w). As a vector (a size
+e and a phase phi are e_h = e cos phi, e_v = e sin phi) both parameters enter the ride
+linearly, so a fit finds the phase from any start. The ropes were fitted at rest with the
+sheave where it stands: the lift at the start is part of the rest state.
 """
 
 from __future__ import annotations
@@ -70,8 +72,10 @@ class elevator_hoisting(CosimSlave):
         r("traction_mu", "parameter", "1", 0.2, "equivalent groove friction coefficient")
         r("wrap_angle", "parameter", "rad", math.pi)
         r("internal_step", "parameter", "s", 2.5e-4)
-        r("sheave_eccentricity", "parameter", "m", 0.0, "groove centre off the axis")
-        r("sheave_eccentricity_phase", "parameter", "rad", 0.0)
+        r("sheave_eccentricity_h", "parameter", "m", 0.0, "groove centre off the axis at "
+          "theta = 0: horizontal, towards the car-side rope")
+        r("sheave_eccentricity_v", "parameter", "m", 0.0, "groove centre off the axis at "
+          "theta = 0: vertical, up")
         r("noise_psd", "parameter", "N2/Hz", 0.0, "white vertical force on the motor")
         r("noise_dt", "parameter", "s", 1e-3)
         self.integer("seed", "parameter", 0)
@@ -188,11 +192,11 @@ class elevator_hoisting(CosimSlave):
 
     def _runout(self, theta: float, w: float) -> tuple[float, float]:
         """Lift of the groove circle's centre by the eccentricity, and its rate."""
-        e = self.sheave_eccentricity
-        if not e:
+        eh, ev = self.sheave_eccentricity_h, self.sheave_eccentricity_v
+        if not (eh or ev):
             return 0.0, 0.0
-        a = theta + self.sheave_eccentricity_phase
-        return e * math.sin(a), e * math.cos(a) * w
+        c, s = math.cos(theta), math.sin(theta)
+        return eh * s + ev * c, (eh * c - ev * s) * w
 
     def _traction(self, t_c, t_w, kc, kw, lc, lw, commit=True):
         """Slip the rope quasi-statically back to the Euler-Eytelwein limit if beyond it
@@ -241,7 +245,8 @@ class elevator_hoisting(CosimSlave):
         theta, w, z, vz, yw, vw = (self._theta, self._w, self._z, self._vz, self._yw_top,
                                    self._vw)
         noise = self._noise if self._noise.active else None
-        ecc, phase = self.sheave_eccentricity, self.sheave_eccentricity_phase
+        eh, ev = self.sheave_eccentricity_h, self.sheave_eccentricity_v
+        ecc = bool(eh or ev)
         audit = self._audit if self.energy_audit else None
         for i in range(n):
             # the car pulleys move on at their velocity through the step (first-order hold):
@@ -252,7 +257,9 @@ class elevator_hoisting(CosimSlave):
             kw = 1.0 / (max(lw, 0.05) / ea + inv_hitch)
             q, dq = r * theta + self._s, r * w
             if ecc:  # the groove circle's centre lifts both sides (see the docstring)
-                zr, vr = z + ecc * math.sin(theta + phase), vz + ecc * math.cos(theta + phase) * w
+                cth, sth = math.cos(theta), math.sin(theta)
+                hor = eh * cth - ev * sth  # its horizontal offset now
+                zr, vr = z + eh * sth + ev * cth, vz + hor * w
             else:
                 zr, vr = z, vz
             lift0 = zr - z
@@ -267,7 +274,7 @@ class elevator_hoisting(CosimSlave):
             # sheave with the brake: stick-slip friction up to its capacity
             tau = tq + r * (ts_w - ts_c)
             if ecc:
-                tau -= ecc * math.cos(theta + phase) * (ts_c + ts_w)
+                tau -= hor * (ts_c + ts_w)
             stick = -(J * w / h + tau)
             tau_b = stick if abs(stick) <= cap else -math.copysign(cap, w + h * tau / J)
             w += h * (tau + tau_b) / J
@@ -290,7 +297,7 @@ class elevator_hoisting(CosimSlave):
                 audit[4] -= tau_b * dth
                 # the ropes: the work the bodies do on them less their spring energy gained
                 ds = self._s - s0
-                d_lift = (ecc * math.sin(theta + phase) if ecc else 0.0) - lift0
+                d_lift = (eh * math.sin(theta) + ev * math.cos(theta) if ecc else 0.0) - lift0
                 ec = q + z - dz + lift0 - R * y_b + cc  # extensions at the substep's start
                 ew = -q + z - dz + lift0 - R * (yw - dyw) + cw
                 dc, dw = r * dth + dz + d_lift - R * v_b * h, -r * dth + dz + d_lift - R * dyw

@@ -53,8 +53,10 @@ effects:
     what: Radial run-out of the traction sheave, once per sheave revolution (1.87 Hz at 1 m/s).
     status: in the FMUs
     parameters:
-      hoisting.sheave_eccentricity: {unit: m, neutral: 0.0, bounds: [0.0, 0.001]}
-      hoisting.sheave_eccentricity_phase: {unit: rad, neutral: 0.0, bounds: [-3.1416, 3.1416]}
+      # the groove centre's offset as a vector (horizontal, vertical at the start): both
+      # enter the ride linearly, so the phase is fitted from any start
+      hoisting.sheave_eccentricity_h: {unit: m, neutral: 0.0, bounds: [-0.001, 0.001]}
+      hoisting.sheave_eccentricity_v: {unit: m, neutral: 0.0, bounds: [-0.001, 0.001]}
     signature: "hoisting.sheave_runout, then acc_z and motor torque at the rotation frequency
       v R / (2 pi r) (1.87 Hz at 1 m/s); locked to the sheave angle, so to shaft position"
     observability: acc_z at constant speed (a long window, the line is low); motor torque;

@@ -9,6 +9,7 @@ leaves."""
 from __future__ import annotations
 
 import ast
+import math
 import os
 import shutil
 import sys
@@ -33,7 +34,8 @@ UP = ["controller.start_floor=1", "controller.target_floor=3", "car.initial_posi
 
 TILT = ["car.sensor_tilt_x=0.02", "car.sensor_tilt_y=-0.015"]
 FLAT = ["car.flat_roller_depth=0.0008"]
-ECC = ["hoisting.sheave_eccentricity=0.0007", "hoisting.sheave_eccentricity_phase=1.0"]
+# 0.7 mm at a phase of 1 rad: (0.7 cos 1, 0.7 sin 1) mm
+ECC = ["hoisting.sheave_eccentricity_h=0.000378", "hoisting.sheave_eccentricity_v=0.000589"]
 
 
 TRUTH = Path(__file__).resolve().parent.parent / "benchmarks" / "truth"
@@ -135,15 +137,25 @@ def test_two_effects_at_once_are_found_and_fitted_together(recordings, tmp_path)
 
 
 def test_the_named_cause_is_refined_within_the_budget(recordings, tmp_path):
-    """A sheave eccentricity (run-out and phase): its fit stops at FIT_STEPS, and the runs
-    the budget leaves refine it; within 2 sd, at most 40 simulations."""
+    """A sheave eccentricity of 0.7 mm at a phase of 1 rad, fitted as its two components
+    (horizontal, vertical at the start): each within 2 sd of the truth, so the phase is
+    found, not only the size; at most 40 simulations."""
     r = run_diagnose(E1, [recordings["ecc"]], [recordings["ecc_held"]], tmp_path,
                      figures=False)
     assert r.causes == ["sheave_eccentricity"], r.summary
     c = r.chosen
-    fitted, sd = c["parameters"]["hoisting.sheave_eccentricity"], \
-        c["sigma"]["hoisting.sheave_eccentricity"]
-    assert abs(fitted - 7e-4) < 2 * sd < 0.5 * fitted, (fitted, sd)
+    for name, truth in (("hoisting.sheave_eccentricity_h", 3.78e-4),
+                        ("hoisting.sheave_eccentricity_v", 5.89e-4)):
+        fitted, sd = c["parameters"][name], c["sigma"][name]
+        # within 2 sd, and the sd small against the run-out's size (0.7 mm)
+        assert abs(fitted - truth) < 2 * sd < 0.5 * 7e-4, (name, fitted, sd)
+    # the phase, within 2 of its sd propagated from the components' (first order); it
+    # shows only in the torque's and the speed's time course below 2 Hz (the spectral
+    # features are magnitudes), so it is known to a fraction of a radian, not finely
+    (h, v), (sh, sv) = ((c[k][f"hoisting.sheave_eccentricity_{x}"] for x in "hv")
+                        for k in ("parameters", "sigma"))
+    phase_sd = math.hypot(v * sh, h * sv) / (h * h + v * v)
+    assert abs(math.atan2(v, h) - 1.0) < 2 * phase_sd < 1.0, (math.atan2(v, h), phase_sd)
     assert r.simulations <= 40
     assert r.simulations_by_stage["the named cause refined"] >= 1, r.log
 

@@ -64,7 +64,7 @@ def test_neutral_values_of_every_effect_give_the_nominal_run_bit_for_bit(tmp_pat
         for param, d in e["parameters"].items():
             comp, key = param.split(".", 1)
             (consts if comp == "constants" else comps.setdefault(comp, {}))[key] = d["neutral"]
-    assert len(comps["car"]) >= 15 and "sheave_eccentricity" in comps["hoisting"]
+    assert len(comps["car"]) >= 15 and "sheave_eccentricity_h" in comps["hoisting"]
     _, nominal = run(tmp_path, "nominal", quiet=False, experiment={"stop": 6.0})
     _, same = run(tmp_path, "neutral", quiet=False, components=comps, constants=consts,
                   experiment={"stop": 6.0})
@@ -129,7 +129,7 @@ def test_sheave_eccentricity_runout_then_car_at_rotation(tmp_path):
     rec = [{"variables": ["car.acc_z", "drive.torque", "hoisting.sheave_speed",
                           "hoisting.sheave_angle", "hoisting.sheave_runout"],
             "interval": 0.001}]
-    res, _ = run(tmp_path, "ecc", components={"hoisting": {"sheave_eccentricity": 5e-4},
+    res, _ = run(tmp_path, "ecc", components={"hoisting": {"sheave_eccentricity_h": 5e-4},
                                               "car": STRAIGHT},
                  experiment={"stop": 13.0}, record=rec)
     w = _window(res)
@@ -147,11 +147,11 @@ def test_sheave_eccentricity_runout_then_car_at_rotation(tmp_path):
 
 def test_an_eccentric_sheave_at_rest_leaves_the_car_at_rest(tmp_path):
     """The ropes were fitted with the sheave where it stands: a groove lifted by e at the
-    start (phase pi/2) is the rest state, so at standstill the car stays as still as without
+    start (e_v = 0.7 mm, up) is the rest state, so at standstill the car stays as still as without
     the eccentricity (as a step of 0.7 mm on the ropes it rang the car at 1.27 m/s^2)."""
     rec = [{"variables": ["car.acc_z", "car.position"], "interval": 0.001}]
     res, _ = run(tmp_path, "ecc_rest", components={
-        "hoisting": {"sheave_eccentricity": 7e-4, "sheave_eccentricity_phase": math.pi / 2},
+        "hoisting": {"sheave_eccentricity_v": 7e-4},
         "controller": STANDSTILL, "car": STRAIGHT}, experiment={"stop": 2.0}, record=rec)
     assert np.max(np.abs(res["car.acc_z"])) < 1e-6
     assert np.ptp(res["car.position"]) < 1e-9

@@ -11,6 +11,7 @@ import math
 from dataclasses import asdict
 
 import pytest
+import yaml
 
 from cosim.benchmark.cases import load_book, make_cases, truth_specs
 from cosim.benchmark.gap_benchmark import gap_benchmark
@@ -59,6 +60,10 @@ def test_three_fixed_cases_get_their_verdicts(bench):
         truth = folder / "truth.json"
         assert truth.stat().st_mtime >= (folder / "diagnosis" / "diagnosis.json").stat().st_mtime
         assert json.loads(truth.read_text())["id"] == case
+        # nor the truth's load: the load as stated, to the nearest 10 kg
+        stated = yaml.safe_load((folder / "fit.yaml").read_text())["load_kg"]
+        load = json.loads(truth.read_text())["load"]
+        assert stated % 10 == 0 and abs(stated - load) <= 5.0 and stated != load, (stated, load)
 
 
 def test_a_rerun_resumes_and_keeps_its_seed(bench, monkeypatch):

@@ -25,9 +25,11 @@ effects:
     truth: {drive.sensor_offset_a: "= s / 37.0"}    # (0.5 A: 18.5 N.m, truth_drive alone)
     catalogue: {drive.ripple_supply: "= s"}
   sheave_eccentricity:          # the groove centre off the axis
-    severity: [5.0e-4, 9.0e-4]
-    truth: {hoisting.groove_runout: "= s"}
-    catalogue: {hoisting.sheave_eccentricity: "= s"}
+    severity: [5.0e-4, 9.0e-4]      # and its angle at the start, any
+    draw: {a: [-3.14159, 3.14159]}
+    truth: {hoisting.groove_runout: "= s", hoisting.groove_runout_angle: "= a"}
+    catalogue: {hoisting.sheave_eccentricity_h: "= s * cos(a)",
+                hoisting.sheave_eccentricity_v: "= s * sin(a)"}
   rope_stiffness:               # aged ropes
     severity: [0.45, 0.6]
     truth: {hoisting.rope_ageing: "= s"}
@@ -86,7 +88,10 @@ leave_one_out:                  # the true effect (and its confusable class) wit
 nuisance:                       # no catalogue entry names these
   sensor_noise_psd: [0.5e-6, 2.0e-6]      # (m/s^2)^2/Hz, the recording's sensor
   clock_offset: [-0.3, 0.3]               # s, the recording's clock against the ride
-  load: [0.0, 300.0]                      # kg in the car (the sidecar says it)
+  load: [0.0, 300.0]                      # kg in the car
+  load_stated_to: 10.0                    # kg: the sidecar states it to the nearest 10 kg,
+                                          # as counted test weights (its error, sd 2.9 kg,
+                                          # is below the car body's tolerance, sd 8.4 kg)
   jitter:                                 # relative sd, the truth's parameters
     constants.body_mass: 0.015
     constants.sling_mass: 0.015

@@ -40,6 +40,7 @@ class Case:
     # the truth's parameters without the case's effects, its nuisance drawn alike: a mass
     # derived from an effect (the counterweight's from the balance) derived without it
     without_sets: dict[str, float] = field(default_factory=dict)
+    stated_load: float | None = None  # kg, what the recordings' sidecars say (None: load)
 
 
 def load_book(truth_dir: Path = TRUTH_DIR) -> dict:
@@ -168,12 +169,16 @@ def make_cases(book: dict, specs: dict[str, Path], seed: int) -> list[Case]:
             sets[key] = _nominal(spec, key) * factor
             without[key] = _nominal(bare, key) * factor
         name = "_".join(effs) if effs else "none"
-        cases.append(Case(f"{i:02d}_{kind}_{name}_{label}", kind, label, list(effs), sets,
-                          equivalent, load, float(rng.uniform(*nz["sensor_noise_psd"])),
-                          [float(abs(rng.uniform(*nz["clock_offset"]))) for _ in range(2)],
-                          [int(rng.integers(1, 2**31)) for _ in range(2)],
-                          sorted(set().union(*(classes.get(e, {e}) for e in effs)))
-                          if kind == "leave_one_out" else [], where, without))
+        case = Case(f"{i:02d}_{kind}_{name}_{label}", kind, label, list(effs), sets,
+                    equivalent, load, float(rng.uniform(*nz["sensor_noise_psd"])),
+                    [float(abs(rng.uniform(*nz["clock_offset"]))) for _ in range(2)],
+                    [int(rng.integers(1, 2**31)) for _ in range(2)],
+                    sorted(set().union(*(classes.get(e, {e}) for e in effs)))
+                    if kind == "leave_one_out" else [], where, without)
+        step = nz.get("load_stated_to")
+        if step:  # the load as a technician states it, not the truth's (drawn last, so
+            case.stated_load = float(step * round(load / step))  # the draws above stand)
+        cases.append(case)
     return cases
 
 

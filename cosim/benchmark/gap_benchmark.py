@@ -127,7 +127,8 @@ def _recording(series: Path, spec: Path, sets: list[str], out: Path, case: Case,
                                               if c != "time"},
                   {"name": s.name, "spec": "the benchmark's truth"})
     return write_recording(res, out, rate=1000.0, noise_psd=case.noise_psd, seed=seed,
-                           spec=s, clock_offset=offset, disclose_noise=False)
+                           spec=s, clock_offset=offset, disclose_noise=False,
+                           stated_load=case.stated_load)
 
 
 def _seed(out: Path, seed: int | None) -> int:

@@ -29,11 +29,14 @@ CHANNELS = {ours: col for col, ours in OUR_COLUMNS.items()
 def write_recording(results_csv: Path | Results, out: Path, *, rate: float = 1000.0,
                     gravity_included: bool = False, noise_psd: float = 0.0,
                     quantum: float = 0.0, seed: int = 0, spec=None,
-                    clock_offset: float = 0.0, disclose_noise: bool = True) -> Path:
+                    clock_offset: float = 0.0, disclose_noise: bool = True,
+                    stated_load: float | None = None) -> Path:
     """Write OUT.csv and OUT.yaml from a results file (or results read already); returns
     the CSV's path. clock_offset (s, >= 0): the recorder's clock ran that far ahead.
     disclose_noise=False: the sidecar does not say the sensor noise added nor its seed (a
-    benchmark's recording, whose diagnosis must find its noise as with a real one)."""
+    benchmark's recording, whose diagnosis must find its noise as with a real one).
+    stated_load: the load the sidecar states (kg) where it is not the spec's own (a
+    technician's figure, not the truth's)."""
     if isinstance(results_csv, Results):
         res, source = results_csv, str(results_csv.meta.get("spec", "results in memory"))
     else:
@@ -81,11 +84,12 @@ def write_recording(results_csv: Path | Results, out: Path, *, rate: float = 100
             f.write(",".join(repr(x) for x in row) + "\n")
     tmp.replace(out)
     _sidecar(res, out, rate, gravity_included, noise_psd if disclose_noise else None, quantum,
-             seed if disclose_noise else None, spec, source)
+             seed if disclose_noise else None, spec, source, stated_load)
     return out
 
 
-def _sidecar(res, out: Path, rate, gravity, noise_psd, quantum, seed, spec, source) -> None:
+def _sidecar(res, out: Path, rate, gravity, noise_psd, quantum, seed, spec, source,
+             stated_load: float | None = None) -> None:
     pos = res["car.position"][np.isfinite(res["car.position"])] if "car.position" in \
         res.columns else np.array([0.0, 0.0])
     moved = pos[-1] - pos[0]
@@ -108,6 +112,8 @@ def _sidecar(res, out: Path, rate, gravity, noise_psd, quantum, seed, spec, sour
             side["landings_m"] = floors
     if spec is not None and "car" in spec.components:
         side["load_kg"] = spec.components["car"].parameters.get("load")
+    if stated_load is not None:
+        side["load_kg"] = float(stated_load)
     tmp = out.with_name(f".{out.stem}.yaml.tmp")
     tmp.write_text(yaml.safe_dump(side, sort_keys=False), encoding="utf-8")
     tmp.replace(out.with_suffix(".yaml"))

@@ -1,8 +1,9 @@
 """Spec arithmetic: `constants:` and parameter values written as "= expression".
 
 A parameter value that is a string starting with "=" is evaluated over the spec's constants
-(+ - * / ** and parentheses, numbers, names, and pi, sqrt, min, max, abs); constants may use
-earlier ones. This keeps one physical quantity in one place across components and specs.
+(+ - * / ** and parentheses, numbers, names, and pi, sqrt, sin, cos, min, max, abs);
+constants may use earlier ones. This keeps one physical quantity in one place across
+components and specs.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ from cosim.errors import ExprError
 _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
         ast.Div: operator.truediv, ast.Pow: operator.pow, ast.USub: operator.neg,
         ast.UAdd: operator.pos}
-_FUNCS = {"sqrt": math.sqrt, "min": min, "max": max, "abs": abs}
+_FUNCS = {"sqrt": math.sqrt, "sin": math.sin, "cos": math.cos, "min": min, "max": max,
+          "abs": abs}
 _NAMES = {"pi": math.pi}
 
 

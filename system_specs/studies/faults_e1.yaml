@@ -15,7 +15,7 @@ variants:
       rail_joint_step: {car.rail_step: {uniform: [0.8e-3, 2.0e-3]},
                         car.rail_step_height: {uniform: [6.0, 10.0]}}
       rope_stiffness_loss: {hoisting.rope_factor: {uniform: [0.45, 0.65]}}
-      sheave_eccentricity: {hoisting.sheave_eccentricity: {uniform: [3.0e-4, 6.0e-4]}}
+      sheave_eccentricity: {hoisting.sheave_eccentricity_h: {uniform: [3.0e-4, 6.0e-4]}}
       load_imbalance: {car.load_offset_x: {uniform: [0.25, 0.45]}}
       lack_of_lubrication: {car.shoe_mu: {uniform: [0.25, 0.4]}}
     nuisance:

@@ -4,6 +4,8 @@ neutral on exact linear features (no simulation)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -47,3 +49,72 @@ def test_levels_at_neutral_step_first_the_one_that_alone_gains_most():
     # within bounds: each best scale is clipped to the bound before they are compared
     du = _level_first(jac, r, np.ones(50), np.zeros(2), np.full(2, 1.0))
     assert du[0] == 1.0 and du[1] == 0.0
+
+
+class _Runs:
+    """Runs whose features are an exact function of the rope factor: a mode at sqrt(p) of
+    its frequency, seen in ten bands (Gaussian), as the ln of its level against a truth at
+    p = 0.5 (as the gap's band features are)."""
+
+    def __init__(self):
+        from cosim.diagnosis.thresholds import THRESHOLDS
+
+        self.t, self.log, self.fits, self.made = THRESHOLDS, [], ["fit"], []
+        self.centres = np.linspace(0.5, 1.3, 10)
+
+    def bands(self, p: float) -> np.ndarray:
+        return 0.01 + np.exp(-((self.centres - np.sqrt(p)) / 0.15) ** 2)
+
+    def gaps(self, recs, sets_list, seed):
+        self.made += sets_list
+        return [s["hoisting.rope_factor"] for s in sets_list]
+
+    def on(self, recs, p, ref=None):
+        from cosim.diagnosis.residual import Residual
+
+        return Residual([("b", k) for k in range(10)], np.log(self.bands(p) / self.bands(0.5)),
+                        np.ones(10))
+
+
+def test_a_mode_whose_gap_lies_across_neutral_is_probed_on_that_side():
+    """A rope 50 % softer, probed 12.5 % stiffer: the bands' best multiple of the probe is
+    negative, extrapolated across neutral (here it predicts 20 %); the screening probes
+    12.5 % softer too (one run) and goes on from there, where it predicts more (54 %)."""
+    from types import SimpleNamespace
+
+    from cosim.diagnosis.catalogue import Effect
+    from cosim.diagnosis.screening import Screening
+    from cosim.gap.metric import shrink
+
+    runs = _Runs()
+    e = Effect("rope_stiffness", {"hoisting.rope_factor": (1.0, 1.125)}, -4.8, 4.0,
+               bounds={"hoisting.rope_factor": (-4.8, 4.0)})
+    assert e.mirrored().sets(2.0) == e.sets(-2.0) == {"hoisting.rope_factor": 0.75}
+    assert (e.mirrored().lo, e.mirrored().hi) == (-4.0, 4.8)
+    base = SimpleNamespace(white=np.ones(10), shrink_j=lambda j0, j1, held=False:
+                           shrink(j0, j1, 0.0))
+    r0 = runs.on(None, 1.0)
+    row = Screening(runs, base).screen([e], r0, 1)[0]
+    first = runs.on(None, 1.125).values - r0.values
+    a_first = -float(r0.values @ first) / float(first @ first)
+    assert a_first < 0  # the first probe's best multiple: across neutral
+    pred_first = shrink(r0.chi(base.white), float(np.mean((r0.values + a_first * first) ** 2)),
+                        0.0)
+    assert [s["hoisting.rope_factor"] for s in runs.made] == [1.125, 0.875]
+    assert row["probe"] == {"hoisting.rope_factor": 0.875} and row["a_linear"] > 0
+    assert row["predicted_shrink"] > pred_first
+
+
+def test_an_effect_of_one_parameter_is_probed_towards_its_bound_with_more_room():
+    """Rope stiffness (1 in 0.4..1.5) and the mount's (4.8e6 in 1e6..2e7) have more room
+    below as ratios: probed softer; the balance (1/3 in 0.2..0.6) above; an effect of two
+    parameters (the floor mode) towards its upper bounds, its second probe sign-flipped."""
+    from cosim.diagnosis.catalogue import effects_from, load_catalogue
+    from cosim.spec.load import load_spec
+
+    spec = load_spec(Path(__file__).resolve().parent.parent / "system_specs" / "elevator1.yaml")
+    probes = {e.name: e.sets(1.0) for e in effects_from(load_catalogue(), spec, set(), {})}
+    assert probes["rope_stiffness"] == {"hoisting.rope_factor": pytest.approx(0.85)}
+    assert probes["motor_mount_stiffness"]["hoisting.mount_stiffness"] == pytest.approx(3.85e6)
+    assert probes["counterweight_mass"]["constants.balance"] == pytest.approx(0.4)
+    assert probes["floor_mode"]["car.floor_frequency"] == pytest.approx(95.25)

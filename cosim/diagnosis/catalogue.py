@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -99,10 +100,24 @@ class Effect:
         """Each parameter's a in `sets` (what `sets_each` takes)."""
         return np.array([(sets[p] - n) / (q - n) for p, (n, q) in self.params.items()])
 
+    def mirrored(self) -> Effect:
+        """The same effect probed on the other side of neutral, as far (its a = -a here)."""
+        return Effect(self.name, {p: (n, 2.0 * n - q) for p, (n, q) in self.params.items()},
+                      -self.hi, -self.lo, self.fixed, self.confusable,
+                      {p: (-b, -a) for p, (a, b) in self.bounds.items()})
+
     def sets_each(self, a: dict[str, float]) -> dict[str, float]:
         """Each parameter at its own a (those not given at neutral)."""
         return {**self.fixed, **{p: float(n + a.get(p, 0.0) * (q - n))  # not numpy's repr
                                  for p, (n, q) in self.params.items()}}
+
+
+def _room(neutral: float, bound: float) -> float:
+    """How far a bound lies from neutral: as a ratio (its ln) for a positive parameter, a
+    stiffness or a mass, whose departures are factors; otherwise as a difference."""
+    if neutral > 0 and bound > 0:
+        return abs(math.log(bound / neutral))
+    return abs(bound - neutral)
 
 
 def _discrete(p: dict) -> bool:
@@ -136,7 +151,10 @@ def effects_from(catalogue: dict, spec, exclude: set[str], where: dict,
                  rides: set[str] | None = None, probe: float = THRESHOLDS.probe
                  ) -> list[Effect]:
     """One fit space per effect: its continuous parameters moved together from neutral
-    towards the probe (`probe` of the way to the bound); discrete ones stay neutral, and
+    towards the probe (`probe` of the way to the upper bound; an effect of one parameter
+    inside its bounds, which gets no sign-flipped second probe, towards the bound with more
+    room, `_room`: the catalogue's bounds reach further where it expects larger
+    departures, a rope's or a mount's stiffness lost with wear); discrete ones stay neutral, and
     `located:` ones are set from `where` the gap lies (`located`). `rides`: the kinds of
     ride recorded (an effect whose `rides:` has none of them is left out)."""
     out = []
@@ -163,6 +181,10 @@ def effects_from(catalogue: dict, spec, exclude: set[str], where: dict,
         else:
             if not params:
                 continue
+            if len(params) == 1:  # one chance: towards the side with more room
+                (pname, (n, q, lo, hi)), = params.items()
+                if lo < n < hi and _room(n, lo) > _room(n, hi):
+                    params[pname] = (n, n - probe * (n - lo), lo, hi)
             each = {k: tuple(sorted(((lo - n) / (q - n), (hi - n) / (q - n))))
                     for k, (n, q, lo, hi) in params.items()}
             a_lo, a_hi = max(b[0] for b in each.values()), min(b[1] for b in each.values())

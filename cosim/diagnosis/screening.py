@@ -24,7 +24,12 @@ class Screening(Stage):
         probed a second time with every other one's sign flipped where that could gain
         (the first probe's prediction with every feature's sign free beats it by flip_gain),
         so opposite signs are within reach: both probes give the Jacobian, the prediction a
-        bounded fit of it."""
+        bounded fit of it. An effect of one parameter with its neutral inside its bounds
+        whose best multiple is negative (the gap asks for the other side of neutral) is
+        probed again there, as far, and continues from that probe where it predicts more:
+        a mode's frequency moves the bands around it one way or the other, far from
+        linearly, and a rope 50 % softer was predicted at 7 % from a probe 12.5 % stiffer
+        (seed 3789008, case 03: "unexplained")."""
         firsts = self.runs.gaps(self.runs.fits, [e.sets(1.0) for e in effects], seed)
         w, j0, rows = self.base.white, r0.chi(self.base.white), []
         for e, g in zip(effects, firsts):
@@ -38,6 +43,7 @@ class Screening(Stage):
             rows.append({"effect": e, "name": e.name, "probe": e.sets(1.0), "d": d,
                          "probe_J": r1.chi(w), "a_linear": a,
                          "predicted_shrink": self.base.shrink_j(j0, pred)})
+        rows = self._mirror(rows, r0, seed)
         flips = {}
         for row in rows:
             e, d = row["effect"], row["d"]
@@ -63,4 +69,27 @@ class Screening(Stage):
             pred2 = Residual(r0.keys, r0.values + jac @ ab, r0.weights).chi(w)
             row["jac"] = jac if len(e.params) == 2 else None  # all of it: for the fit
             row["predicted_shrink"] = max(row["predicted_shrink"], self.base.shrink_j(j0, pred2))
+        return rows
+
+    def _mirror(self, rows: list, r0: Residual, seed: int) -> list:
+        """Rows of one-parameter effects whose gap lies across neutral, probed there."""
+        w, j0 = self.base.white, r0.chi(self.base.white)
+        across = [row for row in rows if len(row["effect"].params) == 1 and
+                  row["effect"].lo < 0 < row["effect"].hi and row["a_linear"] < 0]
+        mirrors = [row["effect"].mirrored() for row in across]
+        runs = self.runs.gaps(self.runs.fits, [m.sets(1.0) for m in mirrors], seed)
+        for row, m, g in zip(across, mirrors, runs):
+            if g is None:
+                continue
+            r1 = self.runs.on(self.runs.fits, g, r0)
+            d = r1.values - r0.values
+            a = best_scale(r0.values, d, w, m.lo, m.hi)
+            pred = self.base.shrink_j(j0, Residual(r0.keys, r0.values + a * d,
+                                                   r0.weights).chi(w))
+            self.runs.log.append(f"{m.name}: the gap lies across neutral (a = "
+                                 f"{row['a_linear']:.2f}); probed at {m.sets(1.0)}: predicts "
+                                 f"{pred:.2f} against {row['predicted_shrink']:.2f}")
+            if pred > row["predicted_shrink"]:
+                row.update(effect=m, probe=m.sets(1.0), d=d, probe_J=r1.chi(w), a_linear=a,
+                           predicted_shrink=pred)
         return rows

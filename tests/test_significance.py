@@ -120,3 +120,29 @@ def test_two_rides_are_tested_together_draw_by_draw():
     groups = families(r.keys)
     assert len(groups[("rides", "motor_torque", "level")]) == 6
     assert ("rides", "acc_z") in groups and ("rides", "acc_z") not in families(fit.keys)
+
+
+def test_a_measure_over_both_rides_is_tested_across_the_tolerances_patterns():
+    """The torque's three levels going down and coming back (six features), tolerances in
+    two patterns: an imbalance (every level of both rides alike) and an inertia (the
+    accelerating and the braking levels opposite), each a third of the variance. The
+    Mahalanobis p of null draws follows its null (the share beyond 0.01 and 0.001, 3 sd of
+    a binomial and 30 % for the draws' finite count); a friction of 1.5 sd per level (one
+    way going down, the other coming up) is caught at p < 1e-6, where the sum of squares
+    leaves it at 1e-3 or more."""
+    from cosim.diagnosis.significance import mahalanobis
+
+    rng = np.random.default_rng(7)
+    imbalance = np.full(6, 1.0)
+    inertia = np.array([1.0, 0.0, -1.0, 1.0, 0.0, -1.0])
+    tol = sign_design(2, 4, 1) @ np.vstack([imbalance, inertia])  # four draws of both
+    tol *= np.sqrt((2 / 3) / np.mean(tol ** 2, axis=0))[None, :]
+    noise = 1.0 - np.mean(tol ** 2, axis=0)
+    z = _correlated(rng, noise, tol, 40000)
+    p = np.array([mahalanobis(x, tol, noise)[3] for x in z])
+    for level in (0.01, 0.001):
+        sd = np.sqrt(level * (1 - level) / len(p))
+        assert abs(np.mean(p < level) - level) < 3 * sd + 0.3 * level, (level, np.mean(p < level))
+    friction = 1.5 * np.array([1.0, 1.0, 1.0, -1.0, -1.0, -1.0])
+    assert mahalanobis(friction, tol, noise)[3] < 1e-6
+    assert group_test(friction, tol, noise)[3] > 1e-3

@@ -14,6 +14,15 @@ every phase); and, with several recordings, a channel and a measure over all of 
 group's p is compared with `false_alarm` divided by the number of groups looked at
 (Bonferroni: the chance that any group of a null recording passes is at most `false_alarm`).
 
+A measure over several rides (the torque's levels going down and coming back) is tested by
+its Mahalanobis distance instead, S = z' R^-1 z ~ chi2(n): the tolerances move it in a few
+patterns (a heavier car lifts every level of both rides alike), and a gap across those
+patterns (a friction the model lacks: the levels one way going down, the other coming up)
+stands out of them, where the sum of squares would count it as one more tolerance. A
+roller preload of 2 mm gave the levels' group p = 4e-10 (the sum of squares: 0.014, not
+significant among 422 groups); a null recording's, 0.0014 (seed 3789008, cases 07, 11). R's noise share is at least
+`NOISE_SHARE_FLOOR`: four draws span the tolerances' patterns only so far.
+
 Pure: no simulation. Preconditions: the residual, the whitening and the tolerance draws
 share keys (`nominal.nominal` makes them so); `joined` puts the fitting and the held-out
 recordings' into one, draw by draw.
@@ -27,6 +36,9 @@ import numpy as np
 from scipy.stats import chi2
 
 from cosim.diagnosis.residual import Residual
+
+NOISE_SHARE_FLOOR = 0.05  # of a feature's variance, in R of a Mahalanobis test: a direction
+# the four tolerance draws do not span keeps at least this (a level's noise share is 0.2-0.4)
 
 
 @dataclass(frozen=True)
@@ -82,15 +94,26 @@ def group_test(z: np.ndarray, tol_white: np.ndarray, noise_share: np.ndarray) ->
     return s, c, nu, float(chi2.sf(s / c, nu))
 
 
+def mahalanobis(z: np.ndarray, tol_white: np.ndarray, noise_share: np.ndarray) -> tuple:
+    """S, c = 1, nu = n and p of a group by its Mahalanobis distance, R = diag(noise share,
+    at least NOISE_SHARE_FLOOR) + T'T / k."""
+    k = max(tol_white.shape[0], 1)
+    r = np.diag(np.maximum(noise_share, NOISE_SHARE_FLOOR)) + tol_white.T @ tol_white / k
+    s = float(z @ np.linalg.solve(r, z))
+    return s, 1.0, float(len(z)), float(chi2.sf(s, len(z)))
+
+
 def every_group(r: Residual, white: np.ndarray, tol: list[Residual]) -> list[Test]:
-    """Every group's test of a residual (`families`), in scatters of `white`."""
+    """Every group's test of a residual (`families`), in scatters of `white`: a measure
+    over several rides by its Mahalanobis distance, the others by their sum of squares."""
     root = np.sqrt(white)
     z = root * r.values
     t = np.array([d.values for d in tol]).reshape(len(tol), len(z)) * root[None, :]
     noise = np.clip(1.0 - np.mean(t ** 2, axis=0), 0.0, 1.0) if len(tol) else np.ones(len(z))
     out = []
     for (family, *group), idx in families(r.keys).items():
-        s, c, nu, p = group_test(z[idx], t[:, idx], noise[idx])
+        test = mahalanobis if family == "rides" and len(group) == 2 else group_test
+        s, c, nu, p = test(z[idx], t[:, idx], noise[idx])
         out.append(Test(family, tuple(group), len(idx), s, c, nu, p))
     return out
 

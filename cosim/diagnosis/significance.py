@@ -20,8 +20,9 @@ patterns (a heavier car lifts every level of both rides alike), and a gap across
 patterns (a friction the model lacks: the levels one way going down, the other coming up)
 stands out of them, where the sum of squares would count it as one more tolerance. A
 roller preload of 2 mm gave the levels' group p = 4e-10 (the sum of squares: 0.014, not
-significant among 422 groups); a null recording's, 0.0014 (seed 3789008, cases 07, 11). R's noise share is at least
-`NOISE_SHARE_FLOOR`: four draws span the tolerances' patterns only so far.
+significant among 422 groups); a null recording's, 0.0014 (seed 3789008, cases 07, 11).
+R's noise share is at least `NOISE_SHARE_FLOOR`: four draws span the tolerances' patterns
+only so far.
 
 Pure: no simulation. Preconditions: the residual, the whitening and the tolerance draws
 share keys (`nominal.nominal` makes them so); `joined` puts the fitting and the held-out

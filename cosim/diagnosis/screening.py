@@ -26,7 +26,7 @@ class Screening(Stage):
         so opposite signs are within reach: both probes give the Jacobian, the prediction a
         bounded fit of it. An effect of one parameter with its neutral inside its bounds
         whose best multiple is negative (the gap asks for the other side of neutral) and
-        predicts mirror_shrink from there is probed again there, as far, and continues
+        predicts shortlist_shrink from there is probed again there, as far, and continues
         from that probe where it predicts more: a mode's frequency moves the bands around
         it one way or the other, far from linearly, and a rope 50 % softer was predicted at
         7 % from a probe 12.5 % stiffer (seed 3789008, case 03: "unexplained")."""
@@ -76,7 +76,7 @@ class Screening(Stage):
         w, j0 = self.base.white, r0.chi(self.base.white)
         across = [row for row in rows if len(row["effect"].params) == 1 and
                   row["effect"].lo < 0 < row["effect"].hi and row["a_linear"] < 0 and
-                  row["predicted_shrink"] >= self.t.mirror_shrink]
+                  row["predicted_shrink"] >= self.t.shortlist_shrink]
         mirrors = [row["effect"].mirrored() for row in across]
         runs = self.runs.gaps(self.runs.fits, [m.sets(1.0) for m in mirrors], seed)
         for row, m, g in zip(across, mirrors, runs):

@@ -26,14 +26,11 @@ class Thresholds:
     the budget (40) holds three after 14 nominal and about 17 screening runs."""
     shortlist_shrink: float = 0.15
     """A screened effect is fitted only if its linear prediction closes this share of the
-    excess J: below it no benchmark cause was ever named (seed 1639422924)."""
-    mirror_shrink: float = 0.05
-    """An effect of one parameter whose gap lies across neutral (its best multiple of the
-    probe negative) is probed on that side too only where the first probe, extrapolated
-    there, predicts this share of the excess J: effects the rides do not see predict 0.00
-    either way, and their sign is the noise's (each such probe cost a run that the fits
-    needed: the CI slot case named its confusable twin at the budget); the rope 50 % softer
-    (seed 3789008, case 03, a development case) predicted 0.07."""
+    excess J: below it no benchmark cause was ever named (seed 1639422924). An effect of
+    one parameter whose gap lies across neutral is probed on that side too only where the
+    first probe's prediction from there reaches it (a run for an effect not fitted anyway
+    gains nothing: two such probes of effects the rides do not see cost the CI slot case
+    its fit at the budget)."""
     flip_gain: float = 0.2
     """A second, sign-flipped probe for effects of two or more signed parameters where the
     first probe with every feature's sign free would predict this much more shrink: a

@@ -36,13 +36,7 @@ class Screening(Stage):
             if g is None:
                 self.runs.log.append(f"{e.name}: the probe did not run; left out")
                 continue
-            r1 = self.runs.on(self.runs.fits, g, r0)
-            d = r1.values - r0.values
-            a = best_scale(r0.values, d, w, e.lo, e.hi)
-            pred = Residual(r0.keys, r0.values + a * d, r0.weights).chi(w)
-            rows.append({"effect": e, "name": e.name, "probe": e.sets(1.0), "d": d,
-                         "probe_J": r1.chi(w), "a_linear": a,
-                         "predicted_shrink": self.base.shrink_j(j0, pred)})
+            rows.append(self._row(e, g, r0))
         rows = self._mirror(rows, r0, seed)
         flips = {}
         for row in rows:
@@ -73,7 +67,6 @@ class Screening(Stage):
 
     def _mirror(self, rows: list, r0: Residual, seed: int) -> list:
         """Rows of one-parameter effects whose gap lies across neutral, probed there."""
-        w, j0 = self.base.white, r0.chi(self.base.white)
         across = [row for row in rows if len(row["effect"].params) == 1 and
                   row["effect"].lo < 0 < row["effect"].hi and row["a_linear"] < 0 and
                   row["predicted_shrink"] >= self.t.shortlist_shrink]
@@ -82,15 +75,23 @@ class Screening(Stage):
         for row, m, g in zip(across, mirrors, runs):
             if g is None:
                 continue
-            r1 = self.runs.on(self.runs.fits, g, r0)
-            d = r1.values - r0.values
-            a = best_scale(r0.values, d, w, m.lo, m.hi)
-            pred = self.base.shrink_j(j0, Residual(r0.keys, r0.values + a * d,
-                                                   r0.weights).chi(w))
+            other = self._row(m, g, r0)
             self.runs.log.append(f"{m.name}: the gap lies across neutral (a = "
-                                 f"{row['a_linear']:.2f}); probed at {m.sets(1.0)}: predicts "
-                                 f"{pred:.2f} against {row['predicted_shrink']:.2f}")
-            if pred > row["predicted_shrink"]:
-                row.update(effect=m, probe=m.sets(1.0), d=d, probe_J=r1.chi(w), a_linear=a,
-                           predicted_shrink=pred)
+                                 f"{row['a_linear']:.2f}); probed at {other['probe']}: "
+                                 f"predicts {other['predicted_shrink']:.2f} against "
+                                 f"{row['predicted_shrink']:.2f}")
+            if other["predicted_shrink"] > row["predicted_shrink"]:
+                row.update(other)
         return rows
+
+    def _row(self, e: Effect, g: list, r0: Residual) -> dict:
+        """An effect's screening row from its probe's gaps: the change of the features, its
+        best multiple and the shrink that predicts."""
+        w = self.base.white
+        r1 = self.runs.on(self.runs.fits, g, r0)
+        d = r1.values - r0.values
+        a = best_scale(r0.values, d, w, e.lo, e.hi)
+        pred = Residual(r0.keys, r0.values + a * d, r0.weights).chi(w)
+        return {"effect": e, "name": e.name, "probe": e.sets(1.0), "d": d,
+                "probe_J": r1.chi(w), "a_linear": a,
+                "predicted_shrink": self.base.shrink_j(r0.chi(w), pred)}

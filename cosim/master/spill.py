@@ -37,12 +37,8 @@ class SharedBlock:
 
     def __init__(self, area: mmap.mmap, capacity: int, width: int):
         _HEAD.pack_into(area, 0, 0, width, capacity)
-        n = capacity * width
         self.count = np.frombuffer(area, dtype=np.int64, count=1)
-        self.cells = np.frombuffer(area, dtype=np.float64, count=n,
-                                   offset=_DATA).reshape(capacity, width)
-        self.mask = np.frombuffer(area, dtype=np.bool_, count=n,
-                                  offset=_DATA + 8 * n).reshape(capacity, width)
+        self.cells, self.mask = _views(area, capacity, width)
 
     @classmethod
     def make(cls, capacity: int, width: int) -> SharedBlock | None:
@@ -51,17 +47,21 @@ class SharedBlock:
         return cls(CURRENT, capacity, width)
 
 
+def _views(area: mmap.mmap, capacity: int, width: int) -> tuple[np.ndarray, np.ndarray]:
+    """The block's cells (capacity x width, float64) and its masks (bool) in the area."""
+    n = capacity * width
+    cells = np.frombuffer(area, dtype=np.float64, count=n, offset=_DATA)
+    mask = np.frombuffer(area, dtype=np.bool_, count=n, offset=_DATA + 8 * n)
+    return cells.reshape(capacity, width), mask.reshape(capacity, width)
+
+
 def rescue(area: mmap.mmap, csv_path: Path) -> int:
     """Append the rows the dead run had not written to its results file; how many."""
     rows, width, capacity = _HEAD.unpack_from(area, 0)
-    if rows <= 0 or not 0 < rows <= capacity:
+    if not 0 < rows <= capacity:
         return 0
-    n = capacity * width
-    cells = np.frombuffer(area, dtype=np.float64, count=rows * width,
-                          offset=_DATA).reshape(rows, width)
-    mask = np.frombuffer(area, dtype=np.bool_, count=rows * width,
-                         offset=_DATA + 8 * n).reshape(rows, width)
-    cols = [np.flatnonzero(m).tolist() for m in mask]
+    cells, mask = _views(area, capacity, width)
+    cols = [np.flatnonzero(m).tolist() for m in mask[:rows]]
     with open(csv_path, "a", encoding="utf-8", newline="\n") as f:
-        f.write(csv_lines(cells, cols, single=False))
+        f.write(csv_lines(cells[:rows], cols, single=False))
     return rows

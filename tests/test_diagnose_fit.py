@@ -118,3 +118,42 @@ def test_an_effect_of_one_parameter_is_probed_towards_its_bound_with_more_room()
     assert probes["motor_mount_stiffness"]["hoisting.mount_stiffness"] == pytest.approx(3.85e6)
     assert probes["counterweight_mass"]["constants.balance"] == pytest.approx(0.4)
     assert probes["floor_mode"]["car.floor_frequency"] == pytest.approx(95.25)
+
+
+def test_a_fit_s_batch_of_runs_is_made_only_where_the_budget_keeps_its_held_out_run(tmp_path):
+    """The budget (40) with 37 runs made and 3 kept back (the best fit's held-out ride and
+    the sd's two replicas) leaves none: a two-parameter fit's Jacobian (one new probe per
+    parameter but the last) is refused before it runs, where it once ran two probes past
+    the budget and left the best fit without its held-out ride. A run made before costs
+    nothing, and a batch that names one setting twice costs it once."""
+    from types import SimpleNamespace
+
+    from cosim.diagnosis.catalogue import Effect
+    from cosim.diagnosis.fitting import Fitter
+    from cosim.diagnosis.residual import Residual
+    from cosim.diagnosis.runs import Runs, Simulations
+    from cosim.diagnosis.thresholds import THRESHOLDS
+
+    sims = Simulations(tmp_path / "spec.yaml", tmp_path, 1)
+    rec = SimpleNamespace(path=tmp_path / "fit.csv")
+    runs = Runs(tmp_path / "spec.yaml", None, [rec], [], sims, 1, THRESHOLDS)
+    a, b = {"car.x": 1.0}, {"car.y": 1.0}
+    sims.count = THRESHOLDS.budget - 1 - THRESHOLDS.replicas - 2  # two runs left
+    assert runs.affords([a, b, a], 1, 1 + THRESHOLDS.replicas)
+    assert not runs.affords([a, b, {"car.z": 1.0}], 1, 1 + THRESHOLDS.replicas)
+    sims.count += 1  # one left: two new runs do not fit, one new and one made before do
+    assert not runs.affords([a, b], 1, 1 + THRESHOLDS.replicas)
+    sims._cache[sims._key(rec, a, 1)] = None
+    assert runs.affords([a, b], 1, 1 + THRESHOLDS.replicas)
+    assert sims.cost([(rec, a, 1), (rec, b, 1), (rec, b, 1), (rec, b, 2)]) == 2
+
+    sims.count += 1  # none left: the Jacobian of three parameters (two probes) is refused
+    e = Effect("three", {"car.x": (0.0, 1.0), "car.y": (0.0, 1.0), "car.z": (0.0, 1.0)},
+               -1.0, 1.0, bounds={p: (-1.0, 1.0) for p in ("car.x", "car.y", "car.z")})
+    r0 = Residual([("f", 0)], np.ones(1), np.ones(1))
+    made = sims.count
+    fit = Fitter(runs, SimpleNamespace(white=np.ones(1))).fit_each(e, {"d": -np.ones(1)},
+                                                                   r0, 1)
+    assert fit is None and sims.count == made
+    assert runs.log[-1] == "three: the budget leaves no runs for its Jacobian; not fitted " \
+                           "per parameter"

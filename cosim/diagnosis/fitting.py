@@ -94,7 +94,12 @@ class Fitter(Stage):
             else:
                 steps = [1.0] * len(names)
                 unit = [{p: 1.0} for p in names[:-1]]
-            runs = self.runs.gaps(self.runs.fits, [e.sets_each(u) for u in unit], seed)
+            batch = [e.sets_each(u) for u in unit]
+            if not self.runs.affords(batch, seed, 1 + self.t.replicas):
+                self.runs.log.append(f"{e.name}: the budget leaves no runs for its "
+                                     f"Jacobian; not fitted per parameter")
+                return None
+            runs = self.runs.gaps(self.runs.fits, batch, seed)
             if any(g is None for g in runs):
                 return None
             vals = [self.runs.on(self.runs.fits, g, r0).values for g in runs]

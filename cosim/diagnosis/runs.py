@@ -92,10 +92,18 @@ class Simulations:
         if keep_files:
             (out / "runs").mkdir(parents=True, exist_ok=True)
 
+    @staticmethod
+    def _key(rec: Recording, sets: dict, seed: int) -> tuple:
+        return str(rec.path), tuple(sorted(sets.items())), seed
+
+    def cost(self, jobs: list[tuple[Recording, dict, int]]) -> int:
+        """The simulations `rides(jobs)` would run: the jobs not run before, each once."""
+        return len({self._key(*j) for j in jobs} - self._cache.keys())
+
     def rides(self, jobs: list[tuple[Recording, dict, int]]) -> list[Ride | None]:
         todo, keys = [], []
         for rec, sets, seed in jobs:
-            key = (str(rec.path), tuple(sorted(sets.items())), seed)
+            key = self._key(rec, sets, seed)
             keys.append(key)
             if key not in self._cache and key not in [k for k, _ in todo]:
                 over = {**rec.overrides, **{k: plain_value(v) for k, v in sets.items()}}
@@ -159,6 +167,13 @@ class Runs:
         """The runs the budget leaves once `keep` are kept back for what must follow (the
         named cause's held-out run and its sd's replicas)."""
         return self.t.budget - self.sims.count - keep
+
+    def affords(self, sets_list: list[dict], seed: int, keep: int) -> bool:
+        """Whether the fitting recordings' runs of `sets_list` (those not run before) fit in
+        the budget with `keep` kept back. Every batch of a fit asks first: a Jacobian of
+        two probes once took the run kept for the best fit's held-out ride."""
+        need = self.sims.cost([(rec, sets, seed) for sets in sets_list for rec in self.fits])
+        return need <= self.left(keep)
 
     def stage(self, name: str) -> None:
         """The simulations a stage of the diagnosis ran (for the budget)."""

@@ -157,3 +157,35 @@ def test_a_fit_s_batch_of_runs_is_made_only_where_the_budget_keeps_its_held_out_
     assert fit is None and sims.count == made
     assert runs.log[-1] == "three: the budget leaves no runs for its Jacobian; not fitted " \
                            "per parameter"
+
+
+def test_a_fit_refuted_held_out_leaves_the_next_its_held_out_ride(tmp_path):
+    """Two fits that shrink J on the fitting ride, one run left beyond the sd's two: the
+    better fit's held-out ride refutes it (J grows), so the sd's runs, which serve only a
+    confirmed cause, go to the next fit's held-out ride; once a fit is confirmed they are
+    kept back and a third fit gets none."""
+    from types import SimpleNamespace
+
+    from cosim.diagnosis.engine import Diagnosis
+    from cosim.diagnosis.result import Candidate
+    from cosim.diagnosis.thresholds import THRESHOLDS
+
+    held = {"cwt": 30.0, "roller": 1.0, "rope": 1.0}  # held-out J after each (before: 10)
+    made = []
+    runs = SimpleNamespace(t=THRESHOLDS, log=[], count=THRESHOLDS.budget - THRESHOLDS.replicas
+                           - 1)
+    runs.left = lambda keep: THRESHOLDS.budget - runs.count - keep
+
+    def held_one(c, base):
+        runs.count += 1
+        made.append(c.effects[0])
+        c.held_gaps, c.held_j, c.held_z = [0.1], held[c.effects[0]], 0.0
+
+    d = object.__new__(Diagnosis)
+    d.runs, d.t, d._held_one = runs, THRESHOLDS, held_one
+    base = SimpleNamespace(j0=10.0, h_j0=10.0, shrink_j=lambda j0, j1, h=False: 1 - j1 / j0)
+    cands = [Candidate((name,), {}, {}, fit_j=j) for name, j in
+             (("roller", 1.2), ("cwt", 1.0), ("rope", 1.5))]
+    d._held_out(cands, base, 1)
+    assert made == ["cwt", "roller"]  # the refuted best, then the next on the sd's runs
+    assert runs.log == ["held out: the budget leaves no run for rope"]

@@ -142,7 +142,8 @@ class Diagnosis:
         for the others): a pair first, then its first effect alone, then the others, the
         least fitted J first; where the pair closes the held-out gap to the floor and beats
         its first by pair_beats, no single one can do better beyond the noise, and the
-        others are not run."""
+        others are not run. The sd's replicas are kept back once a candidate is confirmed
+        held out, not before."""
         runs, t = self.runs, self.t
         j0, h_j0 = base.j0, base.h_j0
         pair = next((c for c in cands if len(c.effects) > 1), None)
@@ -153,7 +154,11 @@ class Diagnosis:
         for i, c in enumerate(todo):
             if base.shrink_j(j0, c.fit_j) < t.min_shrink:
                 continue
-            if runs.left(t.replicas) < 1:
+            # the sd's replicas serve only a cause the held-out rides confirm: until one is,
+            # a held-out ride may take their runs (a counterweight fitted 1.11 and refuted
+            # held out once left the truth, a roller preload fitted 0.88, unchecked)
+            confirmed = any(x.held_gaps and names(x, base, t) for x in todo[:i])
+            if runs.left(t.replicas if confirmed else 0) < 1:
                 runs.log.append(f"held out: the budget leaves no run for {' + '.join(c.effects)}")
                 continue
             self._held_one(c, base)

@@ -32,10 +32,14 @@ class Uncertainty(Stage):
         inv = np.linalg.pinv(c.jac.T @ (w[:, None] * c.jac))
         cov = c.cov.copy()
         ks = range(1, self.t.replicas + 1)
-        draws = [jitter(self.runs, self.tolerances, k, c.sets) for k in ks]
-        with_effect = self.runs.gaps(self.runs.fits, [{**c.sets, **d} for d in draws], seed)
-        alone = self.runs.gaps(self.runs.fits, [jitter(self.runs, self.tolerances, k) for k in ks],
-                               seed)
+        draws = [{**c.sets, **jitter(self.runs, self.tolerances, k, c.sets)} for k in ks]
+        nominal = [jitter(self.runs, self.tolerances, k) for k in ks]  # run by the baseline
+        if not self.runs.affords(draws + nominal, seed, 0):
+            self.runs.log.append(f"{' + '.join(c.effects)}: the budget leaves no runs for "
+                                 f"the tolerance draws; its sd without their share")
+            return {}
+        with_effect = self.runs.gaps(self.runs.fits, draws, seed)
+        alone = self.runs.gaps(self.runs.fits, nominal, seed)
         for g1, g0 in zip(with_effect, alone):
             if g1 is None or g0 is None:
                 continue

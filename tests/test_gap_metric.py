@@ -110,3 +110,33 @@ def test_the_torques_level_per_phase_tells_an_imbalance_from_an_inertia():
             # the windows' edges are taken on a 2 Hz low pass: a few % of the ramp inside
             assert g.features[("motor_torque", phase, "level")] == pytest.approx(
                 diff / rms, abs=0.03 * abs(30.0 * a_max) / rms), (phase, g.features)
+
+
+def test_the_order_features_give_a_line_locked_to_the_sheave_its_phase(two_seeds):
+    """A torque line A cos(theta + phi) and an acc_z line locked to the sheave's angle
+    (theta = 2 pi x / 0.534 m from the ride's start), added to a copy of a ride: the order
+    features are the difference's real and imaginary parts, -A cos(phi) and -A sin(phi) in
+    their units, within 3 % of A (the window holds whole revolutions; the detrend and the
+    speed's ripple leak a little); without `per_rev` there are none."""
+    from cosim.gap.metric import DC_SCALE
+
+    a = two_seeds[0]
+    per_rev = 2 * np.pi * 0.17 / 2.0
+    theta = 2 * np.pi * (a["position"] - a["position"][0]) / per_rev
+    assert np.ptp(a["position"]) > 10 and a.has("motor_torque")
+    b = copy.deepcopy(a)
+    amp_t, phi_t, amp_z, phi_z = 4.0, 2.2, 0.02, -0.9  # N.m, rad, m/s^2, rad
+    b.channels["motor_torque"] = b["motor_torque"] + amp_t * np.cos(theta + phi_t)
+    b.channels["acc_z"] = b["acc_z"] + amp_z * np.cos(theta + phi_z)
+    g = gap(a, b, per_rev=per_rev)
+    unit = float(np.sqrt(np.mean(a["motor_torque"] ** 2)))
+    f = g.features
+    for name, amp, phi, scale in (("motor_torque", amp_t, phi_t, unit),
+                                  ("acc_z", amp_z, phi_z, DC_SCALE)):
+        re, im = f[(name, "constant_speed", "order_re")], f[(name, "constant_speed", "order_im")]
+        assert re * scale == pytest.approx(-amp * np.cos(phi), abs=0.03 * amp)
+        assert im * scale == pytest.approx(-amp * np.sin(phi), abs=0.03 * amp)
+    assert not any("order" in k[2] for k in gap(a, b).features)
+    # the same ride: no order gap
+    same = gap(a, copy.deepcopy(a), per_rev=per_rev).features
+    assert same[("motor_torque", "constant_speed", "order_re")] == 0.0

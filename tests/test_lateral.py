@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -118,3 +119,34 @@ def test_sliding_shoes_need_more_torque_by_their_friction(tmp_path):
     predicted = -(out["sliding"][1] - out["roller"][1]) * 0.17 / 2.0
     assert abs(predicted) > 5.0  # the effect is there to be measured
     assert dtorque == pytest.approx(predicted, rel=0.10)
+
+
+def test_the_fra_profile_has_the_alignment_spectrum_s_slopes():
+    """generate_rails.py --spectrum fra: averaged over 40 draws, the periodogram falls as
+    W^-4 for waves well shorter than the spectrum's 7.6 m corner (5-50 rad/m: 1300 bins, a
+    slope within 0.1); with --align-length 10 the waves longer than 20 m (below half the
+    high-pass corner 0.63 rad/m) keep under 1/17 of their power, as a fourth-order
+    high-pass gives there (the long waves' own slope is not checked: each draw is scaled to
+    unit sd, which its longest waves set, and that biases their power)."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parent.parent / "system_specs" / "rails" / \
+        "generate_rails.py"
+    spec = importlib.util.spec_from_file_location("generate_rails", path)
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    z = np.arange(0.0, 32.0, 0.005)
+    w = 2 * np.pi * np.fft.rfftfreq(len(z), 0.005)
+    rng = np.random.default_rng(7)
+
+    def power(align=None):
+        return np.mean([np.abs(np.fft.rfft(gen.profile_fra(rng, z, align))) ** 2
+                        for _ in range(40)], axis=0)
+
+    p = power()
+    short = (w > 5) & (w < 50)
+    assert np.polyfit(np.log(w[short]), np.log(p[short]), 1)[0] == pytest.approx(-4.0, abs=0.1)
+    pa = power(10.0)
+    low = (w > 0) & (w < np.pi / 10)  # below half the corner
+    ratio_low = np.mean(pa[low] / np.mean(pa[short])) / np.mean(p[low] / np.mean(p[short]))
+    assert ratio_low < 1 / 17

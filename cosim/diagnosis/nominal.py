@@ -95,7 +95,7 @@ def replicas(runs: Runs, tolerances: dict[str, float], recs: list[Recording],
         if any(x is None for x in a + b):
             last = runs.sims.errors[-1] if runs.sims.errors else "?"
             raise DiagnoseError(f"a replica of the nominal run failed: {last}")
-        into.append(residual([gap(x, y, r.part) for r, x, y in zip(recs, a, b)],
+        into.append(residual([gap(x, y, r.part, runs.per_rev) for r, x, y in zip(recs, a, b)],
                              [r.label for r in recs], keys))
     return noise, tol
 

@@ -108,13 +108,13 @@ def _figures(d: Diagnosis, result: DiagnosisResult) -> list[tuple[str, str]]:
         ax.set_xlabel("Hz")
     axes[0].legend()
     imgs.append(("Spectra (amplitude spectral density)", _png(fig)))
-    g0 = gap(rec.ride, before, rec.part)
+    g0 = gap(rec.ride, before, rec.part, d.runs.per_rev)
     keys = [k for k, _, _ in g0.top(12)]
     fig, ax = plt.subplots(figsize=(10, 3.8))
     x = np.arange(len(keys))
     ax.bar(x - 0.2, [g0.features[k] for k in keys], 0.4, label="before")
     if chosen:
-        g1 = gap(rec.ride, after, rec.part)
+        g1 = gap(rec.ride, after, rec.part, d.runs.per_rev)
         ax.bar(x + 0.2, [g1.features.get(k, 0.0) for k in keys], 0.4, label="after")
     ax.set_xticks(x, ["/".join(k) for k in keys], rotation=60, ha="right", fontsize=7)
     ax.set_ylabel("ln(measured / model)")

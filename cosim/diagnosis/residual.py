@@ -39,7 +39,7 @@ def whitening(floors: list[Residual], tolerance: list[Residual] | None = None,
     """1 / scatter^2 per feature. The noise part: the scatter of a feature's kind (recording,
     channel, measure; pooled over phases and bands) between runs that differ only in their
     noise seed, at least `least_scatter` (two replicas may agree by chance on one
-    feature). The tolerance part, per feature: its RMS change between the nominal run and
+    feature; its key "channel/measure", else the channel, else the measure). The tolerance part, per feature: its RMS change between the nominal run and
     runs with the tolerances jittered (the same noise), added in quadrature."""
     least_scatter = THRESHOLDS.min_scatter if least_scatter is None else least_scatter
     default = THRESHOLDS.default_scatter if default is None else default
@@ -50,8 +50,8 @@ def whitening(floors: list[Residual], tolerance: list[Residual] | None = None,
     both = np.concatenate([f.values[None, :] for f in floors])
     scale = np.empty(len(keys))
     for kind, idx in kinds.items():
-        least = least_scatter.get(kind[1]) or least_scatter.get(
-            kind[2].rstrip("0123456789"), default)
+        least = least_scatter.get(f"{kind[1]}/{kind[2]}") or least_scatter.get(kind[1]) or \
+            least_scatter.get(kind[2].rstrip("0123456789"), default)
         scale[idx] = max(float(np.sqrt(np.mean(both[:, idx] ** 2))), least)
     if tolerance:
         tol = np.concatenate([f.values[None, :] for f in tolerance])

@@ -131,6 +131,17 @@ class Simulations:
         return out
 
 
+def sheave_travel(spec) -> float | None:
+    """The car's travel per sheave revolution (m), 2 pi r / roping, from the spec's
+    constants `sheave_radius` and `roping`; None where the spec has no such numbers."""
+    c = getattr(spec, "constants", None) or {}
+    r, roping = c.get("sheave_radius"), c.get("roping")
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0
+               for v in (r, roping)):
+        return None
+    return 2.0 * math.pi * float(r) / float(roping)
+
+
 class Runs:
     """What every stage of a diagnosis runs its rides with: the spec, the fitting and
     held-out recordings, the simulations and the budget they count against, the log."""
@@ -139,6 +150,7 @@ class Runs:
                  sims: Simulations, seed: int, thresholds: Thresholds):
         self.spec_path, self.spec, self.fits, self.holds = spec_path, spec, fits, holds
         self.sims, self.seed, self.t = sims, seed, thresholds
+        self.per_rev = sheave_travel(spec)  # for the gap's order features
         self.log: list[str] = []
         self.stages: dict[str, int] = {}  # simulations per stage
 
@@ -152,7 +164,8 @@ class Runs:
         for i in range(len(sets_list)):
             chunk = rides[i * len(recs):(i + 1) * len(recs)]
             out.append(None if any(r is None for r in chunk) else
-                       [gap(rec.ride, ride, rec.part) for rec, ride in zip(recs, chunk)])
+                       [gap(rec.ride, ride, rec.part, self.per_rev)
+                        for rec, ride in zip(recs, chunk)])
         return out
 
     def on(self, recs: list[Recording], gaps: list[Gap], ref: Residual | None = None

@@ -122,12 +122,15 @@ class Thresholds:
     """Simulations a diagnosis takes at most: fits stop where the runs that must follow
     (held out, the sd) would not fit; the named cause's fit goes on with what is left."""
     min_scatter: dict = field(default_factory=lambda: {"rms": 0.005, "mean": 0.1,
-                                                        "motor_torque": 0.08})
-    """The least scatter a feature kind is given: 0.5 % of a kinematic channel's RMS, but
-    8 % of the motor torque's (friction and losses the model lacks, the drive's torque
-    estimate: a few % of the peak torque, and a ride's RMS torque is a fraction of it), 1 mg
-    of a standstill mean (in its 10 mg units), 1 % of a band RMS or p2p (`default_scatter`):
-    two replicas may agree by chance on one feature."""
+                                                        "motor_torque": 0.08,
+                                                        "motor_torque/order": 0.01})
+    """The least scatter a feature kind is given (keyed "channel/measure", a channel or a
+    measure): 0.5 % of a kinematic channel's RMS, but 8 % of the motor torque's (friction
+    and losses the model lacks, the drive's torque estimate: a few % of the peak torque,
+    and a ride's RMS torque is a fraction of it) except at the sheave's order (1 %, as
+    `default_scatter`: what the model lacks there is not locked to the sheave's angle), 1
+    mg of a standstill mean (in its 10 mg units), 1 % of a band RMS or p2p
+    (`default_scatter`): two replicas may agree by chance on one feature."""
     default_scatter: float = 0.01
     """The least scatter of a feature kind `min_scatter` does not name (a band RMS, a p2p:
     logs of levels, so 1 %)."""

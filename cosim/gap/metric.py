@@ -21,6 +21,13 @@ per channel and per ride phase (each ride's own phases, matched by name):
   imbalance (counterweight, load) moves every phase alike, friction the constant speed's
   against the direction, inertia the accelerating phases'; the ride's RMS difference below
   mixes the three, and an inertia within its tolerance hid a counterweight 13 % off; weight 2;
+- `order` (given the car's travel per sheave revolution): the complex amplitude of the motor
+  torque and of acc_z at the sheave's first order over the constant speed, referred to the
+  sheave's angle (the car's displacement since the recording's first sample, 2 pi per
+  revolution, up positive), over the whole revolutions the window holds, each detrended:
+  the real and the imaginary part of the difference, the torque's in units of the first
+  ride's torque RMS, acc_z's in 10 mg. A run-out's phase shows there (the band features are
+  magnitudes); weight 1 each;
 - kinematic channels (position, velocity, motor_torque, where both rides have them): the RMS
   difference over the ride, low-passed at 2 Hz (the motion and the mean torque; the
   vibration is the spectral features'), after aligning the two in time (the lag maximising
@@ -44,7 +51,7 @@ from cosim.rides.recording import Ride
 from cosim.rides.signal import peak_to_peak
 
 WEIGHTS = {"band": 1.0, "p2p": 2.0, "a95": 2.0, "lsd": 4.0, "kinematic": 4.0, "mean": 2.0,
-           "travel": 0.5, "level": 2.0}
+           "travel": 0.5, "level": 2.0, "order": 1.0}
 DC_SCALE = 0.0981  # m/s^2 (10 mg): the standstill mean's difference in these units
 KINEMATIC = ("position", "velocity", "motor_torque")
 KINEMATIC_HZ = 2.0  # the kinematic channels are compared below this frequency
@@ -55,6 +62,8 @@ MIN_SPECTRAL_S = 2.0  # phases shorter than this give p2p features only
 TRAVEL_SPEED = 0.2  # travel spectra: while the car moves at this share of its top speed
 TRAVEL_STEP = 5e-4  # m, their resampling step (at 0.2 m/s: 400 samples a second)
 TRAVEL_CENTRES = 2.0 ** (np.arange(36, 12 * 7 + 1) / 12.0)  # 8 .. 128 cycles per metre
+ORDER_CHANNELS = ("motor_torque", "acc_z")  # what a sheave's run-out moves at its order
+ORDER_MIN_REVS = 2  # whole revolutions a window needs for an order's amplitude
 
 
 def third_octave_centres(lo: float = 0.5, hi: float = 100.0) -> np.ndarray:
@@ -113,10 +122,11 @@ def _part_of(kin: dict, part: str | None) -> dict:
     return phases
 
 
-def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
+def gap(a: Ride, b: Ride, part: str | None = None, per_rev: float | None = None) -> Gap:
     """The gap between ride a (say, measured) and ride b (simulated); `part` (first,
     second): only that part of the rides (`PARTS`), without the kinematic channels and the
-    travel spectra (a part's few metres give them too few averages)."""
+    travel spectra (a part's few metres give them too few averages); `per_rev`: the car's
+    travel per sheave revolution (m), for the order features (None: none)."""
     ka, kb = kinematics(a), kinematics(b)
     ka, kb = {**ka, "phases": _part_of(ka, part)}, {**kb, "phases": _part_of(kb, part)}
     hi = min(100.0, 0.4 * min(a.fs, b.fs))
@@ -188,6 +198,19 @@ def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
                     put(("motor_torque", phase, "level"), (float(np.mean(
                         a["motor_torque"][ma])) - float(np.mean(b["motor_torque"][mb]))) /
                         scale, WEIGHTS["level"])
+    if per_rev and "constant_speed" in ka["phases"] and "constant_speed" in kb["phases"]:
+        for name in ORDER_CHANNELS:
+            if not (a.has(name) and b.has(name)):
+                continue
+            ca = _order(a, ka, name, per_rev, ka["phases"]["constant_speed"])
+            cb = _order(b, kb, name, per_rev, kb["phases"]["constant_speed"])
+            if ca is None or cb is None:
+                continue
+            unit = DC_SCALE if name == "acc_z" else \
+                max(float(np.sqrt(np.mean(a[name] ** 2))), 1e-9)
+            for part_name, value in (("re", (ca - cb).real), ("im", (ca - cb).imag)):
+                put((name, "constant_speed", f"order_{part_name}"), value / unit,
+                    WEIGHTS["order"])
     lag = _lag(a, b, ka, kb) if part is None else None
     for name in KINEMATIC if part is None else ():
         va = ka["velocity"] if name == "velocity" else (a[name] if a.has(name) else None)
@@ -199,6 +222,29 @@ def gap(a: Ride, b: Ride, part: str | None = None) -> Gap:
     num = sum(weights[k] * v * v for k, v in feats.items())
     den = sum(weights.values())
     return Gap(math.sqrt(num / den) if den else 0.0, feats, weights, dropped)
+
+
+def _order(ride: Ride, kin: dict, name: str, per_rev: float, window: tuple[float, float]
+           ) -> complex | None:
+    """The complex amplitude of a channel at the sheave's first order in `window`: the
+    channel, detrended (the ropes' weight moves the torque along the shaft), projected on
+    exp(-i theta), theta = 2 pi (x - x[0]) / per_rev, x the car's position (recorded, or the
+    velocity integrated), over the whole revolutions from the window's start."""
+    x = ride["position"] if ride.has("position") else np.concatenate(
+        ([0.0], np.cumsum(0.5 * (kin["velocity"][1:] + kin["velocity"][:-1]) *
+                          np.diff(ride.t))))
+    idx = np.flatnonzero((ride.t >= window[0]) & (ride.t <= window[1]))
+    if len(idx) < 64:
+        return None
+    travelled = np.abs(x[idx] - x[idx[0]])
+    whole = math.floor(travelled[-1] / per_rev)
+    if whole < ORDER_MIN_REVS:
+        return None
+    idx = idx[travelled <= whole * per_rev]
+    t, y = ride.t[idx], ride[name][idx]
+    y = y - np.polyval(np.polyfit(t - t[0], y, 1), t - t[0])
+    theta = 2.0 * math.pi * (x[idx] - x[0]) / per_rev
+    return complex(2.0 * np.mean(y * np.exp(-1j * theta)))
 
 
 def _travel_psd(ride: Ride, kin: dict, axis: str) -> tuple[np.ndarray, np.ndarray] | None:

@@ -15,7 +15,15 @@ peak-to-peak over the 32 m is the lab's: 1.97 mm in y, 1.46 mm in x (facts). Hei
 rail heights above the lowest landing's floor level. Beyond 32 m the car mirrors and
 repeats the profile, as the thesis did.
 
+`--spectrum fra` draws each profile instead as a Gaussian field with the shape of the US
+FRA track-alignment spectrum, S(W) ~ Wc^2 / (W^2 (W^2 + Wc^2)), Wc = 0.8245 rad/m: W^-2
+for waves longer than 7.6 m, W^-4 for shorter ones (the same mixing and scaling follow).
+`--align-length L` takes out waves longer than L (plumb-line alignment bracket by bracket,
+a fourth-order high-pass). Not the nominal profile: an experiment for issue #23's lateral
+speed trends (docs/studies.md); lab_rails.csv is the default spectrum's.
+
     python system_specs/rails/generate_rails.py [--seed 2021] [--out lab_rails.csv]
+                                                [--spectrum fra [--align-length 10]]
 """
 
 from __future__ import annotations
@@ -46,9 +54,27 @@ def profile(rng: np.random.Generator, z: np.ndarray) -> np.ndarray:
     return (y - y.mean()) / np.std(y)
 
 
-def pair(rng: np.random.Generator, z: np.ndarray, axis: str) -> tuple[np.ndarray, np.ndarray]:
+FRA_WC = 0.8245  # rad/m: the FRA alignment spectrum's corner (7.6 m)
+
+
+def profile_fra(rng: np.random.Generator, z: np.ndarray, align: float | None = None
+                ) -> np.ndarray:
+    """A Gaussian profile with the FRA alignment spectrum's shape (unit sd), its waves
+    longer than `align` (m) taken out by a fourth-order high-pass."""
+    w = 2 * np.pi * np.fft.rfftfreq(len(z), z[1] - z[0])
+    s = np.zeros_like(w)
+    s[1:] = FRA_WC ** 2 / (w[1:] ** 2 * (w[1:] ** 2 + FRA_WC ** 2))
+    if align:
+        s *= w ** 4 / (w ** 4 + (2 * np.pi / align) ** 4)
+    y = np.fft.irfft((rng.normal(size=len(w)) + 1j * rng.normal(size=len(w))) * np.sqrt(s),
+                     len(z))
+    return (y - y.mean()) / np.std(y)
+
+
+def pair(rng: np.random.Generator, z: np.ndarray, axis: str, draw=profile
+         ) -> tuple[np.ndarray, np.ndarray]:
     """Left and right profiles of one axis, mixed to the target average peak-to-peak."""
-    common, left, right = profile(rng, z), profile(rng, z), profile(rng, z)
+    common, left, right = draw(rng, z), draw(rng, z), draw(rng, z)
 
     def mix(w):
         sides = [np.sqrt(w) * common + np.sqrt(1 - w) * own for own in (left, right)]
@@ -66,15 +92,22 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seed", type=int, default=2021)
     ap.add_argument("--out", default=str(Path(__file__).with_name("lab_rails.csv")))
+    ap.add_argument("--spectrum", choices=("segments", "fra"), default="segments")
+    ap.add_argument("--align-length", type=float, default=None, metavar="M")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     z = np.round(np.arange(0.0, LENGTH + DZ / 2, DZ), 6)
-    pairs = {axis: pair(rng, z, axis) for axis in ("x", "y")}
+    draw = profile if args.spectrum == "segments" else \
+        (lambda g, h: profile_fra(g, h, args.align_length))
+    pairs = {axis: pair(rng, z, axis, draw) for axis in ("x", "y")}
     cols = {f"{side}_{axis}_mm": pairs[axis][k] for k, side in enumerate(("left", "right"))
             for axis in ("x", "y")}
     avg = {a: 0.5 * (cols[f"left_{a}_mm"] + cols[f"right_{a}_mm"]) for a in "xy"}
     with open(args.out, "w", encoding="utf-8") as f:
-        f.write(f"# synthetic guide-rail misalignment, generate_rails.py --seed {args.seed}\n")
+        how = "" if args.spectrum == "segments" else " --spectrum fra" + (
+            f" --align-length {args.align_length:g}" if args.align_length else "")
+        f.write(f"# synthetic guide-rail misalignment, generate_rails.py --seed {args.seed}"
+                f"{how}\n")
         f.write("# max p2p per rail (mm): " + ", ".join(
             f"{k[:-3]} {np.ptp(v):.2f}" for k, v in cols.items()) + "\n")
         f.write("# left/right average max p2p (mm): " + ", ".join(

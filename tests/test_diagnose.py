@@ -149,13 +149,14 @@ def test_the_named_cause_is_refined_within_the_budget(recordings, tmp_path):
         fitted, sd = c["parameters"][name], c["sigma"][name]
         # within 2 sd, and the sd small against the run-out's size (0.7 mm)
         assert abs(fitted - truth) < 2 * sd < 0.5 * 7e-4, (name, fitted, sd)
-    # the phase, within 2 of its sd propagated from the components' (first order); it
-    # shows only in the torque's and the speed's time course below 2 Hz (the spectral
-    # features are magnitudes), so it is known to a fraction of a radian, not finely
-    (h, v), (sh, sv) = ((c[k][f"hoisting.sheave_eccentricity_{x}"] for x in "hv")
-                        for k in ("parameters", "sigma"))
+    # the phase, within 2 of its sd propagated from the components' (first order), and
+    # that sd under 0.1 rad: the gap's order features see the line's phase against the
+    # sheave's angle (before them it showed only in the torque's course below 2 Hz, and
+    # a fresh benchmark case's fit stayed at the probe's phase)
+    h, v = (c["parameters"][f"hoisting.sheave_eccentricity_{x}"] for x in "hv")
+    sh, sv = (c["sigma"][f"hoisting.sheave_eccentricity_{x}"] for x in "hv")
     phase_sd = math.hypot(v * sh, h * sv) / (h * h + v * v)
-    assert abs(math.atan2(v, h) - 1.0) < 2 * phase_sd < 1.0, (math.atan2(v, h), phase_sd)
+    assert abs(math.atan2(v, h) - 1.0) < 2 * phase_sd < 0.2, (math.atan2(v, h), phase_sd)
     assert r.simulations <= 40
     assert r.simulations_by_stage["the named cause refined"] >= 1, r.log
 

@@ -39,8 +39,9 @@ def whitening(floors: list[Residual], tolerance: list[Residual] | None = None,
     """1 / scatter^2 per feature. The noise part: the scatter of a feature's kind (recording,
     channel, measure; pooled over phases and bands) between runs that differ only in their
     noise seed, at least `least_scatter` (two replicas may agree by chance on one
-    feature; its key "channel/measure", else the channel, else the measure). The tolerance part, per feature: its RMS change between the nominal run and
-    runs with the tolerances jittered (the same noise), added in quadrature."""
+    feature; its key "channel/measure", else the channel, else the measure). The
+    tolerance part, per feature: its RMS change between the nominal run and runs with the
+    tolerances jittered (the same noise), added in quadrature."""
     least_scatter = THRESHOLDS.min_scatter if least_scatter is None else least_scatter
     default = THRESHOLDS.default_scatter if default is None else default
     keys = floors[0].keys

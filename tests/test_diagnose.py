@@ -139,7 +139,8 @@ def test_two_effects_at_once_are_found_and_fitted_together(recordings, tmp_path)
 def test_the_named_cause_is_refined_within_the_budget(recordings, tmp_path):
     """A sheave eccentricity of 0.7 mm at a phase of 1 rad, fitted as its two components
     (horizontal, vertical at the start): each within 2 sd of the truth, so the phase is
-    found, not only the size; at most 40 simulations."""
+    found, not only the size; refined with what the budget leaves unless the fit reached
+    the floor; at most 40 simulations."""
     r = run_diagnose(E1, [recordings["ecc"]], [recordings["ecc_held"]], tmp_path,
                      figures=False)
     assert r.causes == ["sheave_eccentricity"], r.summary
@@ -158,7 +159,11 @@ def test_the_named_cause_is_refined_within_the_budget(recordings, tmp_path):
     phase_sd = math.hypot(v * sh, h * sv) / (h * h + v * v)
     assert abs(math.atan2(v, h) - 1.0) < 2 * phase_sd < 0.2, (math.atan2(v, h), phase_sd)
     assert r.simulations <= 40
-    assert r.simulations_by_stage["the named cause refined"] >= 1, r.log
+    # the refinement runs where the fit left something to gain; with the order features the
+    # fit reaches the floor in its own steps (shrink 100 %), and a step predicted to gain
+    # less than stop_chi2 is not run
+    assert r.simulations_by_stage["the named cause refined"] >= 1 or c["fit_shrink"] >= 0.95, \
+        r.log
 
 
 def test_with_the_true_effect_left_out_no_wrong_cause_is_named(recordings, tmp_path):

@@ -63,7 +63,10 @@ TRAVEL_SPEED = 0.2  # travel spectra: while the car moves at this share of its t
 TRAVEL_STEP = 5e-4  # m, their resampling step (at 0.2 m/s: 400 samples a second)
 TRAVEL_CENTRES = 2.0 ** (np.arange(36, 12 * 7 + 1) / 12.0)  # 8 .. 128 cycles per metre
 ORDER_CHANNELS = ("motor_torque", "acc_z")  # what a sheave's run-out moves at its order
-ORDER_MIN_REVS = 2  # whole revolutions a window needs for an order's amplitude
+# whole revolutions a window needs for an order's amplitude: the detrend takes 61 % of a
+# line's sine part over one, 15 % over two, 7 % over three (the same for both rides, so the
+# fits stay unbiased, but the feature loses its sensitivity there)
+ORDER_MIN_REVS = 2
 
 
 def third_octave_centres(lo: float = 0.5, hi: float = 100.0) -> np.ndarray:

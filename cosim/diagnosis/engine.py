@@ -188,7 +188,7 @@ class Diagnosis:
         stopped with the runs the budget leaves (its held-out run and the sd's kept back);
         taken, verdict and all, where it lowers J and the verdict names the same cause."""
         runs = self.runs
-        chosen, room = named.get("chosen"), runs.left(1 + self.t.replicas)
+        chosen, room = named.get("chosen"), runs.left(fitter.keep())
         c = next((x for x in cands if chosen and list(x.effects) == chosen["effects"] and
                   x.sets == chosen["parameters"]), None)
         e = next((x for x in effects if c and (x.name,) == c.effects), None)

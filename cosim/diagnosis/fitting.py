@@ -22,6 +22,11 @@ from cosim.diagnosis.result import Candidate
 
 
 class Fitter(Stage):
+    def keep(self, joint: bool = False) -> int:
+        """Runs a fit keeps back for what must follow: the held-out ride of the fit (a
+        pair's: its own and its first effect's) and the sd's replicas."""
+        return (2 if joint else 1) + self.t.replicas
+
     def fit(self, e: Effect, screen: dict, r0: Residual, seed: int) -> Candidate | None:
         """The severities of e minimising J on the fitting recordings. One parameter:
         parabolic steps on J (`_fit_line`). Several: each its own a (`_fit_each`); where no
@@ -48,7 +53,7 @@ class Fitter(Stage):
         pts = {0.0: r0, 1.0: Residual(r0.keys, r0.values + screen["d"], r0.weights)}
         a, j_next = float(np.clip(screen["a_linear"], e.lo, e.hi)), None
         for _ in range(self.t.fit_steps):
-            if self.runs.left(1 + self.t.replicas) < 1:
+            if self.runs.left(self.keep()) < 1:
                 self.runs.log.append(f"{e.name}: the budget's runs are used; fit stopped")
                 break
             j_best = min(v.chi(white) for v in pts.values())
@@ -95,7 +100,7 @@ class Fitter(Stage):
                 steps = [1.0] * len(names)
                 unit = [{p: 1.0} for p in names[:-1]]
             batch = [e.sets_each(u) for u in unit]
-            if not self.runs.affords(batch, seed, 1 + self.t.replicas):
+            if not self.runs.affords(batch, seed, self.keep()):
                 self.runs.log.append(f"{e.name}: the budget leaves no runs for its "
                                      f"Jacobian; not fitted per parameter")
                 return None
@@ -144,7 +149,7 @@ class Fitter(Stage):
         def step_to(x, a0, now):  # x - a0 in the step's coordinates: ln a where `now`
             return np.where(now, np.log(np.maximum(x, 1e-300) / np.where(now, a0, 1.0)), x - a0)
         for _ in range(steps):
-            if self.runs.left(2 + self.t.replicas if joint else 1 + self.t.replicas) < 1:
+            if self.runs.left(self.keep(joint)) < 1:
                 self.runs.log.append(f"{e.name}: the budget's runs are used; fit stopped")
                 break
             a0, rb = pts[best]

@@ -52,12 +52,6 @@ class Pairs(Fitter):
             return None
         return c
 
-    @property
-    def keep_joint(self) -> int:
-        """Runs a pair's fit keeps back: the pair's and its first effect's held-out rides,
-        and the sd's replicas (as `descend` with joint=True)."""
-        return 2 + self.t.replicas
-
     def fit_joint(self, best: Candidate, first: Effect, r_a: Residual, s: dict,
                    alone: Candidate | None, r0: Residual, seed: int) -> Candidate | None:
         """The second effect of s fitted together with the first one's parameters, from
@@ -77,7 +71,7 @@ class Pairs(Fitter):
         else:  # a unit probe per parameter on top of best; the last: the screening's less
             unit = [{p: 1.0} for p in list(second.params)[:-1]]  # the others'
             batch = [{**best.sets, **second.sets_each(u)} for u in unit]
-            if not self.runs.affords(batch, seed, self.keep_joint):
+            if not self.runs.affords(batch, seed, self.keep(joint=True)):
                 return None
             runs = self.runs.gaps(self.runs.fits, batch, seed)
             if any(g is None for g in runs):
@@ -99,7 +93,7 @@ class Pairs(Fitter):
         r_start = r_a
         if new_start:
             sets = {**base, **e.sets_each(dict(zip(e.params, a_start)))}
-            if not self.runs.affords([sets], seed, self.keep_joint):
+            if not self.runs.affords([sets], seed, self.keep(joint=True)):
                 return None
             g = self.runs.gaps(self.runs.fits, [sets], seed)[0]
             if g is None:

@@ -190,8 +190,9 @@ def gap(a: Ride, b: Ride, part: str | None = None, per_rev: float | None = None)
         if ma.sum() >= 100 and mb.sum() >= 100:
             put((axis, "standstill_before", "mean"), (float(np.mean(a[axis][ma])) - float(
                 np.mean(b[axis][mb]))) / DC_SCALE, WEIGHTS["mean"])
-    if a.has("motor_torque") and b.has("motor_torque"):
-        scale = max(float(np.sqrt(np.mean(a["motor_torque"] ** 2))), 1e-9)
+    torque_rms = max(float(np.sqrt(np.mean(a["motor_torque"] ** 2))), 1e-9) \
+        if a.has("motor_torque") and b.has("motor_torque") else None
+    if torque_rms is not None:
         for phase in LEVELS:
             if phase in ka["phases"] and phase in kb["phases"]:
                 (a0, a1), (b0, b1) = ka["phases"][phase], kb["phases"][phase]
@@ -200,7 +201,7 @@ def gap(a: Ride, b: Ride, part: str | None = None, per_rev: float | None = None)
                                                               in_gap(b, b0, b1)):
                     put(("motor_torque", phase, "level"), (float(np.mean(
                         a["motor_torque"][ma])) - float(np.mean(b["motor_torque"][mb]))) /
-                        scale, WEIGHTS["level"])
+                        torque_rms, WEIGHTS["level"])
     if per_rev and "constant_speed" in ka["phases"] and "constant_speed" in kb["phases"]:
         for name in ORDER_CHANNELS:
             if not (a.has(name) and b.has(name)):
@@ -209,8 +210,7 @@ def gap(a: Ride, b: Ride, part: str | None = None, per_rev: float | None = None)
             cb = _order(b, kb, name, per_rev, kb["phases"]["constant_speed"])
             if ca is None or cb is None:
                 continue
-            unit = DC_SCALE if name == "acc_z" else \
-                max(float(np.sqrt(np.mean(a[name] ** 2))), 1e-9)
+            unit = DC_SCALE if name == "acc_z" else torque_rms
             for part_name, value in (("re", (ca - cb).real), ("im", (ca - cb).imag)):
                 put((name, "constant_speed", f"order_{part_name}"), value / unit,
                     WEIGHTS["order"])
@@ -231,11 +231,10 @@ def _order(ride: Ride, kin: dict, name: str, per_rev: float, window: tuple[float
            ) -> complex | None:
     """The complex amplitude of a channel at the sheave's first order in `window`: the
     channel, detrended (the ropes' weight moves the torque along the shaft), projected on
-    exp(-i theta), theta = 2 pi (x - x[0]) / per_rev, x the car's position (recorded, or the
-    velocity integrated), over the whole revolutions from the window's start."""
-    x = ride["position"] if ride.has("position") else np.concatenate(
-        ([0.0], np.cumsum(0.5 * (kin["velocity"][1:] + kin["velocity"][:-1]) *
-                          np.diff(ride.t))))
+    exp(-i theta), theta = 2 pi (x - x[0]) / per_rev, x the car's position (`kinematics`':
+    recorded, or the velocity integrated), over the whole revolutions from the window's
+    start."""
+    x = kin["position"]
     idx = np.flatnonzero((ride.t >= window[0]) & (ride.t <= window[1]))
     if len(idx) < 64:
         return None

@@ -6,7 +6,9 @@ sling (pulleys, frame, guide shoes, buffer striker, safety gear), car body with 
 load on the pads, and the floor's centre panel on a spring tuned so that the floor mode with
 the car body is floor_frequency: k_f = mu (2 pi f)^2, mu = m_f m_b / (m_f + m_b).
 The sling takes the rope force and the cable and chain weight (inputs), the buffer force and
-the safety gear's friction; the car body takes load changes and white noise. Being linear,
+the safety gear's friction; the car body takes load changes and white noise (its PSDs hold
+at noise_speed and go as (|v| / noise_speed)^noise_speed_exponent when noise_speed > 0: a
+rolling excitation, still at rest; stationary otherwise). Being linear,
 the system is stepped exactly for inputs held over each internal step (matrix exponential,
 computed once, again only when the load changes); the gear's friction sticks when the force
 that would stop the sling is within its capacity.
@@ -38,7 +40,7 @@ import numpy as np
 from elevator_fmu_kit import CosimSlave
 from elevator_fmu_kit.guides import Guides, flat_spot
 from elevator_fmu_kit.linear import expm
-from elevator_fmu_kit.noise import WhiteNoise
+from elevator_fmu_kit.noise import WhiteNoise, rolling_gain
 from elevator_fmu_kit.rails import Rails
 
 SHOES = ("top_left", "top_right", "bottom_left", "bottom_right")
@@ -69,6 +71,9 @@ class elevator_car(CosimSlave):
         r("noise_psd", "parameter", "N2/Hz", 0.0, "white vertical force on the car body")
         r("noise_psd_x", "parameter", "N2/Hz", 0.0, "white force on the car body in x")
         r("noise_psd_y", "parameter", "N2/Hz", 0.0, "white force on the car body in y")
+        r("noise_speed", "parameter", "m/s", 0.0, "car speed at which the noise PSDs hold; "
+          "they follow (|v| / noise_speed) ** noise_speed_exponent (<= 0: stationary)")
+        r("noise_speed_exponent", "parameter", "1", 3.0, "n - 1 for a roughness of PSD k^-n")
         # lateral: rigid car on four guide shoes
         r("inertia_x", "parameter", "kg.m2", 900.0, "car about its x axis (rocking in y)")
         r("inertia_y", "parameter", "kg.m2", 800.0, "car about its y axis (rocking in x)")
@@ -341,6 +346,8 @@ class elevator_car(CosimSlave):
         audit = self._audit if self.energy_audit else None
         for i in range(n):
             noise = self._noise.at(t + i * self._h) if self._noise.active else _ZERO3
+            if self.noise_speed > 0.0 and self._noise.active:
+                noise = noise * rolling_gain(x[1], self.noise_speed, self.noise_speed_exponent)
             # lateral: rails at the shoes now, then an exact step with them held
             self._rails_now(self.initial_position + x[2], x[3])
             if self._flat:

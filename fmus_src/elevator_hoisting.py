@@ -15,7 +15,9 @@ quasi-statically, by what restores that limit otherwise.
 The car is cut across its ropes: inputs are the car pulleys' position and velocity, outputs
 the rope force on them and the cable and chain weight on the car. Integration: symplectic
 Euler at a fixed internal step; the brake holds the sheave by stick-slip friction up to its
-torque capacity. White noise (one-sided PSD over 0 .. 1/(2 noise_dt)) acts on the motor.
+torque capacity. White noise (one-sided PSD over 0 .. 1/(2 noise_dt)) acts on the motor;
+with noise_speed > 0 its PSD goes as (|v| / noise_speed)^noise_speed_exponent, v the car's
+speed the sheave's turning gives (r w / roping): its bearings' rolling, still at rest.
 
 Sheave eccentricity: the groove circle's centre sits off the rotation axis, at (e_h, e_v)
 with the sheave at theta = 0 (e_h horizontal, towards the car-side rope's take-off; e_v
@@ -33,7 +35,7 @@ from __future__ import annotations
 import math
 
 from elevator_fmu_kit import CosimSlave
-from elevator_fmu_kit.noise import WhiteNoise
+from elevator_fmu_kit.noise import WhiteNoise, rolling_gain
 
 
 class elevator_hoisting(CosimSlave):
@@ -78,6 +80,10 @@ class elevator_hoisting(CosimSlave):
           "theta = 0: vertical, up")
         r("noise_psd", "parameter", "N2/Hz", 0.0, "white vertical force on the motor")
         r("noise_dt", "parameter", "s", 1e-3)
+        r("noise_speed", "parameter", "m/s", 0.0, "car speed (sheave speed r / roping) at "
+          "which noise_psd holds; it follows (|v| / noise_speed) ** noise_speed_exponent "
+          "(<= 0: stationary)")
+        r("noise_speed_exponent", "parameter", "1", 3.0, "n - 1 for a roughness of PSD k^-n")
         self.integer("seed", "parameter", 0)
         self.integer("energy_audit", "parameter", 0, "1: integrate the work and loss outputs")
         r("torque", "input", "N.m", 0.0, "air-gap torque")
@@ -281,6 +287,8 @@ class elevator_hoisting(CosimSlave):
             theta += h * w
             # motor on its mount (ropes pull the sheave down), counterweight on its ropes
             f_noise = noise.at(t + i * h)[0] if noise is not None else 0.0
+            if f_noise and self.noise_speed > 0.0:
+                f_noise *= rolling_gain(w * r / R, self.noise_speed, self.noise_speed_exponent)
             vz += h * (-km * z - cm * vz - mm * g - ts_c - ts_w + f_noise) / mm
             z += h * vz
             lb = (y_car0 + v_b * i * h + yw - off - self.chain_length) / 2

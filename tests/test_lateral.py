@@ -150,3 +150,37 @@ def test_the_fra_profile_has_the_alignment_spectrum_s_slopes():
     low = (w > 0) & (w < np.pi / 10)  # below half the corner
     ratio_low = np.mean(pa[low] / np.mean(pa[short])) / np.mean(p[low] / np.mean(p[short]))
     assert ratio_low < 1 / 17
+
+
+def test_the_rolling_excitation_goes_as_the_speed_to_the_1_5(tmp_path):
+    """The car's body forces as a rolling excitation (noise_speed): a contact over a k^-4
+    roughness excites a fixed frequency with a PSD in v^3, so its force in v^1.5. Two rides
+    whose speed profiles are in proportion, v_B(t) = 0.63 v_A(t) at every t (speed,
+    acceleration, jerk and travel all x 0.63: the same timing), on straight rails with only
+    the lateral body forces on, the same seed: the lateral motion is linear and driven by
+    those forces alone, so the lateral acceleration of B is 0.63^1.5 = 0.500 of A's, sample
+    by sample, but for the speed loop's small departures from the profile. Before the call
+    the parked car feels none of it."""
+    c = 0.63
+    noise = {"noise_psd_x": 2.0, "noise_psd_y": 2.0, "noise_speed": 1.0,
+             "noise_speed_exponent": 3.0, **STRAIGHT}
+    rec = [{"variables": ["car.acc_x", "car.acc_y", "car.velocity"], "interval": 0.001}]
+    rides = {}
+    for name, k in (("full", 1.0), ("scaled", c)):
+        top = round(18.0 * k, 6)
+        res, _ = run(tmp_path, name, components={
+            "car": {**noise, "initial_position": top},
+            "hoisting": {"initial_position": top},
+            "controller": {"landings": f"0 {top}", "start_floor": 2, "target_floor": 1}},
+            constants={"speed": k, "acceleration": 0.5 * k, "jerk": 0.64 * k},
+            experiment={"stop": 26.0}, record=rec)
+        rides[name] = res
+    t, v_full = sampled(rides["full"], "car.velocity")
+    _, v_scaled = sampled(rides["scaled"], "car.velocity")
+    assert np.max(np.abs(v_scaled - c * v_full)) < 0.01 * c  # the profiles are in proportion
+    moving = np.abs(v_full) > 0.05
+    for axis in ("car.acc_x", "car.acc_y"):
+        a, b = sampled(rides["full"], axis)[1], sampled(rides["scaled"], axis)[1]
+        ratio = np.sqrt(np.mean(b[moving] ** 2) / np.mean(a[moving] ** 2))
+        assert ratio == pytest.approx(c ** 1.5, rel=0.005), axis  # 1e-4 off on main
+        assert np.max(np.abs(a[t < 0.5])) < 1e-9  # parked: still

@@ -66,3 +66,31 @@ def test_the_table_from_a_study(tmp_path):
     assert got[("roller -> sliding shoes (4.1.3)", "E1 -> E2", "acc_x")] == "agree"
     assert got[("roller -> sliding shoes (4.1.3)", "E1 -> E2", "acc_y")] == "agree"
     assert got[("roller -> sliding shoes (4.1.3)", "E1 -> E2", "acc_z")] == "agree"
+
+
+def test_seeds_of_both_cases_pair_and_test_the_change():
+    """With three seeds a case (common random numbers), a change is the mean of the paired
+    differences and counts by a paired t-test at 95 %: a -3 mg change on every seed counts
+    though the levels spread over 8 mg (the level's rule would call it noise); a change of
+    -3 mg on average whose seeds scatter from +2 to -8 mg does not (t(0.975, 2) = 4.30:
+    5 mg sd / sqrt 3 x 4.30 = 12.4 mg)."""
+    rows = []
+
+    def ride(base, case, seed, x):
+        rows.append({"base": base, "case": case, "seed": seed, "direction": "down",
+                     "status": "ok", "p2p_acc_x_constant_speed_mg": x,
+                     "p2p_acc_y_constant_speed_mg": 5.0, "p2p_acc_z_constant_speed_mg": 20.0})
+
+    for seed, level in ((1, 10.0), (2, 14.0), (3, 18.0)):
+        ride("E1", "default", seed, level)
+        ride("E1", "load_630", seed, level - 3.0)
+        ride("E3", "default", seed, level)
+        ride("E3", "load_630", seed, level + {1: 2.0, 2: -3.0, 3: -8.0}[seed])
+    got = {(r["elevator"], r["axis"]): r for r in trends(pd.DataFrame(rows))
+           if r["trend"].startswith("more load")}
+    e1, e3 = got[("E1", "acc_x")], got[("E3", "acc_x")]
+    assert e1["verdict"] == "agree" and e1["seeds"] == 3
+    assert e1["change_mg"] == pytest.approx(-3.0) and e1["threshold_mg"] == pytest.approx(
+        4.303 * 0.5 / 3 ** 0.5, rel=1e-3)  # the differences' sd at its 0.5 mg floor
+    assert e3["verdict"] == "within noise" and e3["change_mg"] == pytest.approx(-3.0)
+    assert e3["threshold_mg"] == pytest.approx(4.303 * 5.0 / 3 ** 0.5, rel=1e-3)

@@ -44,7 +44,8 @@ class truth_car(CosimSlave):
                 ("floor_frequency", "Hz", 87.0), ("floor_damping_ratio", "1", 0.03),
                 ("initial_position", "m", 18.0), ("beam_offset", "m", 0.4),
                 ("noise_psd", "N2/Hz", 1.5), ("noise_psd_x", "N2/Hz", 0.5),
-                ("noise_psd_y", "N2/Hz", 0.5), ("inertia_x", "kg.m2", 770.0),
+                ("noise_psd_y", "N2/Hz", 0.5), ("noise_speed", "m/s", 0.0),
+                ("noise_speed_exponent", "1", 3.0), ("inertia_x", "kg.m2", 770.0),
                 ("inertia_y", "kg.m2", 715.0), ("inertia_z", "kg.m2", 600.0),
                 ("com_height", "m", 1.3), ("shoe_top", "m", 1.25), ("shoe_bottom", "m", 1.25),
                 ("rail_half_gauge", "m", 0.8), ("shoe_kx", "N/m", 2.5e5),
@@ -206,7 +207,7 @@ class truth_car(CosimSlave):
             flat[self.flat_shoe] = self._flat(floor_u)
         fx, fy, self._normal, self._lifted = self._pressures(ex, ey, vx, vy, flat)
         g = self.gravity
-        noise = self._rng.standard_normal(3) * self._sig[1:]
+        noise = self._rng.standard_normal(3) * self._sig[1:] * self._rolling(v)
         # the door panel: a mass on a spring in x at the door's height
         door_f = 0.0
         if self.door_mass > 0:
@@ -230,6 +231,13 @@ class truth_car(CosimSlave):
         dq += h * acc
         q += h * dq
 
+    def _rolling(self, v: float) -> float:
+        """The body forces' amplitude factor: their PSD holds at noise_speed and goes as the
+        speed to noise_speed_exponent (noise_speed <= 0: stationary)."""
+        if self.noise_speed <= 0:
+            return 1.0
+        return math.pow(abs(v) / self.noise_speed, 0.5 * self.noise_speed_exponent)
+
     def do_step(self, t, dt):
         n = max(1, round(dt / self._h))
         f_ropes = self.rope_force - self.hang_force - self._w0 + self.buffer_force
@@ -239,7 +247,7 @@ class truth_car(CosimSlave):
             v = x[1]
             self._friction = -self.shoe_mu * self._normal * v / math.sqrt(v * v + 1e-4)
             f_s = f_ropes + self._friction
-            f_b = self._rng.standard_normal() * self._sig[0]
+            f_b = self._rng.standard_normal() * self._sig[0] * self._rolling(v)
             nxt = self._phi @ x + self._gam[:, 0] * f_s + self._gam[:, 1] * f_b
             cap = self.gear_force
             if cap > 0:  # the safety gear: sticks if the force that stops the sling is within

@@ -65,7 +65,8 @@ class truth_hoisting(CosimSlave):
                 ("brake_stiffness", "N.m/rad", 5.0e6), ("brake_damping", "N.m.s/rad", 1.1e3),
                 ("groove_runout", "m", 0.0), ("groove_runout_angle", "rad", 0.0),
                 ("bearing_defect_force", "N", 0.0), ("bearing_defect_order", "1", 7.3),
-                ("motor_noise_psd", "N2/Hz", 3.0), ("relength", "1", 0.01),
+                ("motor_noise_psd", "N2/Hz", 3.0), ("motor_noise_speed", "m/s", 0.0),
+                ("motor_noise_exponent", "1", 3.0), ("relength", "1", 0.01),
                 ("traction_mu", "1", 0.2)):
             r(name, "parameter", unit, start)
         self.integer("masses_per_fall", "parameter", 10)
@@ -271,7 +272,11 @@ class truth_hoisting(CosimSlave):
         x[u["fb"]] = self.cwt_buffer_force
         fm = 0.0
         if self.motor_noise_psd > 0:
-            fm += math.sqrt(self.motor_noise_psd / (2.0 * dt)) * self._rng.standard_normal()
+            level = math.sqrt(self.motor_noise_psd / (2.0 * dt))
+            if self.motor_noise_speed > 0:  # its PSD goes as the car's speed to the exponent
+                v = w * self.sheave_radius / self.roping
+                level *= (abs(v) / self.motor_noise_speed) ** (0.5 * self.motor_noise_exponent)
+            fm += level * self._rng.standard_normal()
         if self.bearing_defect_force:
             phase = (self.bearing_defect_order * th) % (2 * math.pi)
             fm += self.bearing_defect_force * (math.cos(phase / 2) ** 16 - 0.1964)

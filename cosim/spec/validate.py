@@ -122,7 +122,9 @@ def _component(name: str, node: Any, where: str, problems: list[str]) -> Compone
     param_where = {k: pnode.where(k) for k in params} if isinstance(pnode, LDict) else {}
     for key, value in params.items():  # "path:rails/x.csv": a file beside the spec that says so
         if isinstance(value, str) and value.startswith("path:"):
-            base = Path(pnode.file_of(key)).parent if isinstance(pnode, LDict) else Path(".")
+            origin = Path(pnode.file_of(key)) if isinstance(pnode, LDict) else None
+            # a file's own value: beside that file; an override's (--set): from the cwd
+            base = origin.parent if origin is not None and origin.is_file() else Path(".")
             target = (base / value[5:].strip()).resolve()
             if not target.exists():
                 problems.append(f"{param_where.get(key, where)}: {prefix}parameters.{key}: "

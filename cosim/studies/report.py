@@ -2,9 +2,15 @@
 the thesis' Fig. 33-45) and the trend table: each trend the thesis reports (4.2, 4.1.3),
 the thesis' figure, ours, the seeds' spread, and whether they agree.
 
-Agreement is judged by size, not only by sign. The seeds' spread is the run-to-run standard
-deviation of the default case over its seeds (the study's `seeds.noise`, per axis, at least
-0.5 mg); a change counts when it exceeds twice that. A trend agrees when:
+Agreement is judged by size, not only by sign. Where both cases of a trend ran with the
+same two seeds or more (`seeds.repeats`, common random numbers: seed s of either case has
+the same noise), the change is the mean over the seeds of the paired differences, and it
+counts when a paired t-test finds it at 95 % (|mean| > t(0.975, n - 1) sd / sqrt(n), the
+differences' sd at least 0.5 mg): the spread of the trend itself, which common random
+numbers keep far below the level's. Otherwise (one seed a case) the seeds' spread is the
+run-to-run standard deviation of the default case's level over its seeds (`seeds.noise`,
+per axis, at least 0.5 mg), and a change counts when it exceeds twice that. A trend agrees
+when:
 - `sign` (the thesis gives a direction only): the change has that sign and counts;
 - `ratio` (the thesis gives a factor, "about 2.5x"): our factor is within 1.5x of it either
   way, and the change counts;
@@ -31,14 +37,39 @@ ACCEL = ("acceleration",)  # from rest to the end of jerk-out (cosim.studies.run
 SIZE = 1.5  # a size agrees within this factor of the thesis' figure (issue #23's rule)
 
 
-def _p2p(table, base: str, case: str, axis: str, phases=("constant_speed",)) -> float | None:
+def _seeds(table, base: str, case: str, axis: str, phases=("constant_speed",)
+           ) -> dict[int, float]:
+    """The case's max p2p (mg) per seed, down runs."""
     rows = table[(table["base"] == base) & (table["case"] == case)
                  & (table["direction"] == "down") & (table["status"] == "ok")]
     cols = [f"p2p_{axis}_{p}_mg" for p in phases if f"p2p_{axis}_{p}_mg" in table]
     if rows.empty or not cols:
-        return None
-    first = rows.sort_values("seed").iloc[0]  # the common seed
-    return float(np.nanmax([first[c] for c in cols]))
+        return {}
+    return {int(r["seed"]): float(np.nanmax([r[c] for c in cols]))
+            for _, r in rows.sort_values("seed").iterrows()}
+
+
+def _p2p(table, base: str, case: str, axis: str, phases=("constant_speed",)) -> float | None:
+    by_seed = _seeds(table, base, case, axis, phases)
+    return next(iter(by_seed.values())) if by_seed else None  # the common seed
+
+
+def _paired(a: dict[int, float], b: dict[int, float], level_sd: float
+            ) -> tuple[float, float, float, int]:
+    """(before, after, threshold, seeds): the means over the seeds both cases ran and the
+    change a paired t-test needs at 95 %; with fewer than two such seeds, the first seed's
+    values and twice the level's spread."""
+    from scipy.stats import t as student
+
+    common = sorted(set(a) & set(b))
+    if len(common) < 2:
+        first_a, first_b = next(iter(a.values())), next(iter(b.values()))
+        return first_a, first_b, 2 * level_sd, 1
+    d = np.array([b[s] - a[s] for s in common])
+    n = len(common)
+    sd = max(float(np.std(d, ddof=1)), 0.5)  # mg: below it, a p2p's own resolution
+    return (float(np.mean([a[s] for s in common])), float(np.mean([b[s] for s in common])),
+            float(student.ppf(0.975, n - 1)) * sd / np.sqrt(n), n)
 
 
 def noise(table, case: str = "default") -> dict[str, float]:
@@ -124,15 +155,21 @@ def trends(table) -> list[dict]:
     rows = []
 
     def add(trend, base, axis, a, b, kind, target, thesis, phases=("constant_speed",),
-            others=None):
-        pa, pb = _p2p(table, base, a, axis, phases), _p2p(table, base, b, axis, phases)
-        if pa is None or pb is None:
+            others=None, base_b=None, label=None):
+        sa = _seeds(table, base, a, axis, phases)
+        sb = _seeds(table, base_b or base, b, axis, phases)
+        if not sa or not sb:
             return
-        thr = 2 * sd[axis]
+        pa, pb, thr, n = _paired(sa, sb, sd[axis])
+        if others is not None:  # the least: each other case, paired, against this one
+            other = [_paired(_seeds(table, base, c, axis, phases), sb, sd[axis])
+                     for c in others if _seeds(table, base, c, axis, phases)]
+            others = [o[0] for o in other]
+            thr = max([o[2] for o in other] + [0.0])
         verdict, why = judge(kind, target, pa, pb, thr, others)
-        rows.append({"trend": trend, "elevator": base, "axis": axis, "from": a, "to": b,
-                     "p2p_from_mg": pa, "p2p_to_mg": pb, "change_mg": pb - pa,
-                     "ratio": pb / pa if pa else None, "threshold_mg": thr,
+        rows.append({"trend": trend, "elevator": label or base, "axis": axis, "from": a,
+                     "to": b, "p2p_from_mg": pa, "p2p_to_mg": pb, "change_mg": pb - pa,
+                     "ratio": pb / pa if pa else None, "threshold_mg": thr, "seeds": n,
                      "thesis": thesis, "rule": kind, "verdict": verdict, "why": why})
 
     bases = sorted(set(table["base"]))
@@ -142,10 +179,8 @@ def trends(table) -> list[dict]:
                 for axis in axes:
                     add(trend, base, axis, a, b, kind, target, thesis)
     for base in bases:
-        others = [v for c in ("default", "balance_40")
-                  if (v := _p2p(table, base, c, "acc_z")) is not None]
         add("balancing 50 %: least vertical p2p", base, "acc_z", "default", "balance_50",
-            "least", None, "least vertical p2p (4.2)", others=others)
+            "least", None, "least vertical p2p (4.2)", others=("default", "balance_40"))
         if base in ACCEL_PEAK:
             add("acceleration 0.5 -> 0.3 m/s²: acceleration-phase peak falls", base, "acc_z",
                 "default", "acceleration_0.3", "delta", ACCEL_PEAK[base],
@@ -154,17 +189,9 @@ def trends(table) -> list[dict]:
         for axis, sign, words in (("acc_x", 1, "sliding x higher"),
                                   ("acc_y", -1, "sliding y lower"),
                                   ("acc_z", -1, "sliding z lower")):
-            pa, pb = _p2p(table, base_r, "default", axis), _p2p(table, base_s, "default", axis)
-            if pa is None or pb is None:
-                continue
-            thr = 2 * sd[axis]
-            verdict, why = judge("sign", sign, pa, pb, thr)
-            rows.append({"trend": "roller -> sliding shoes (4.1.3)",
-                         "elevator": f"{base_r} -> {base_s}", "axis": axis, "from": base_r,
-                         "to": base_s, "p2p_from_mg": pa, "p2p_to_mg": pb,
-                         "change_mg": pb - pa, "ratio": pb / pa if pa else None,
-                         "threshold_mg": thr, "thesis": f"{words} (4.1.3)", "rule": "sign",
-                         "verdict": verdict, "why": why})
+            add("roller -> sliding shoes (4.1.3)", base_r, axis, "default", "default",
+                "sign", sign, f"{words} (4.1.3)", base_b=base_s,
+                label=f"{base_r} -> {base_s}")
     return rows
 
 
@@ -201,14 +228,15 @@ def study_report(out: Path, figures: bool = True) -> list[dict]:
     table = pd.read_parquet(out / "results.parquet")
     rows = trends(table)
     (out / "trends.json").write_text(json.dumps(rows, indent=1), encoding="utf-8")
-    md = ["| trend | elevator | axis | p2p from | p2p to | change | spread x2 | thesis | "
-          "ours | verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
+    md = ["| trend | elevator | axis | p2p from | p2p to | change | counts beyond | seeds | "
+          "thesis | ours | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     md += [f"| {r['trend']} | {r['elevator']} | {r['axis']} | {r['p2p_from_mg']:.1f} | "
            f"{r['p2p_to_mg']:.1f} | {r['change_mg']:+.1f} | {r['threshold_mg']:.1f} | "
-           f"{r['thesis']} | {r['why']} | {r['verdict']} |" for r in rows]
+           f"{r['seeds']} | {r['thesis']} | {r['why']} | {r['verdict']} |" for r in rows]
     agree = sum(r["verdict"] == "agree" for r in rows)
     md += ["", f"{agree} of {len(rows)} rows agree (size within {SIZE}x of the thesis' figure "
-           "where it gives one, and beyond the seeds' spread)."]
+           "where it gives one, and beyond the seeds' spread: a paired t-test at 95 % over "
+           "the seeds both cases ran, or twice the level's spread with one seed)."]
     (out / "trends.md").write_text("\n".join(md) + "\n", encoding="utf-8")
     if figures and "p2p_acc_z_constant_speed_mg" in table:
         bar_charts(table, out)

@@ -1,7 +1,10 @@
 """Study specs (`system_specs/studies/*.yaml`): base specs, variants, seeds, measures.
 
     name: my_study
+    extends: other_study.yaml      # optional: its keys, each overridden by this file's
     bases: {E1: ../elevator1.yaml, E3: ../elevator3.yaml}
+    sets: ["car.noise_speed=1"]    # optional: overrides of every variant (a model change
+                                   # the whole study runs on); a case's own win
     variants:                      # one of:
       one_at_a_time: {default: [], load_315: ["constants.load=315"], ...}
       factorial: {constants.load: [80, 630], constants.speed: [0.63, 1.0]}
@@ -75,13 +78,15 @@ class Study:
     raw: dict
     labels: dict[str, str] = field(default_factory=dict)        # dataset: case -> class
     case_directions: dict[str, str] = field(default_factory=dict)
+    sets: dict[str, object] = field(default_factory=dict)       # every variant's overrides
 
     def variants(self) -> list[Variant]:
         out = []
         index = 0
         for base, path in self.bases.items():
-            spec = load_spec(path)
-            for case, sets in self.cases.items():
+            spec = load_spec(path, self.sets)
+            for case, own in self.cases.items():
+                sets = {**self.sets, **own}
                 try:
                     spec_case = load_spec(path, sets)
                 except ValueError:
@@ -97,7 +102,7 @@ class Study:
                         vid = f"{base}__{case}__{direction}__s{seed}"
                         out.append(Variant(vid, base, case, direction, seed,
                                            {**sets, **ride}, self.stop_time or stop,
-                                           dict(sets), self.labels.get(case, "")))
+                                           dict(own), self.labels.get(case, "")))
                     index += 1
         return out
 
@@ -199,6 +204,7 @@ def load_study(path: str | Path) -> Study:
     where = str(path)
     if not isinstance(raw, dict):
         raise StudyError(f"{where}: a study is a mapping")
+    raw = _extended(raw, path, [path.resolve()])
     bases = raw.get("bases")
     if not isinstance(bases, dict) or not bases:
         raise StudyError(f"{where}: bases: a mapping label -> system spec")
@@ -234,6 +240,17 @@ def load_study(path: str | Path) -> Study:
     bad = [m for m in measures if m not in MEASURES]
     if bad:
         raise StudyError(f"{where}: measures: {bad} (valid: {', '.join(MEASURES)})")
+    every = raw.get("sets") or []
+    if not isinstance(every, list):
+        raise StudyError(f"{where}: sets: a list of component.parameter=value")
+    every = {k: f"path:{(path.parent / v[5:].strip()).resolve()}" if isinstance(v, str)
+             and v.startswith("path:") else v
+             for k, v in _parsed(every, f"{where}: sets").items()}  # beside this file
+    for label, p in base_paths.items():
+        try:
+            load_spec(p, every)
+        except (SpecError, ValueError) as exc:
+            raise StudyError(f"{where}: sets: on base {label}: {exc}") from None
     repeats = int(seeds.get("repeats", 1))
     if repeats < 1:
         raise StudyError(f"{where}: seeds.repeats: {repeats} (at least 1)")
@@ -241,4 +258,30 @@ def load_study(path: str | Path) -> Study:
                  policy, int(seeds.get("seed", 1)), repeats, int(seeds.get("noise", 0)),
                  list(measures),
                  bool(raw.get("keep_series", False)), raw.get("stop_time"), raw, labels,
-                 case_dirs)
+                 case_dirs, every)
+
+
+def _extended(raw: dict, path: Path, chain: list[Path]) -> dict:
+    """A study with `extends: other.yaml`: the other's keys, each one this file gives
+    replaced whole. The bases resolve against the file that names them."""
+    parent = raw.get("extends")
+    if parent is None:
+        return raw
+    where = str(path)
+    other = (path.parent / str(parent)).resolve()
+    if other in chain:
+        raise StudyError(f"{where}: extends: a cycle through {other}")
+    if not other.is_file():
+        raise StudyError(f"{where}: extends: no file {other}")
+    try:
+        up = plain(load_yaml(other))
+    except YamlError as exc:
+        raise StudyError(str(exc)) from None
+    if not isinstance(up, dict):
+        raise StudyError(f"{other}: a study is a mapping")
+    up = _extended(up, other, [*chain, other])
+    if isinstance(up.get("bases"), dict):  # as absolute paths: they came from the other file
+        up["bases"] = {k: str((other.parent / str(v)).resolve()) for k, v in up["bases"].items()}
+    out = {k: v for k, v in up.items() if k != "extends"}
+    out.update((k, v) for k, v in raw.items() if k != "extends")
+    return out

@@ -31,3 +31,14 @@ class WhiteNoise:
             cols = [rng.standard_normal(_BLOCK) for rng in self._rngs]
             self._block = np.column_stack(cols) * self.sigma
         return self._block[i - self._first]
+
+
+def rolling_gain(speed: float, speed_ref: float, exponent: float) -> float:
+    """The amplitude factor of an excitation whose PSD goes as (|speed| / speed_ref) **
+    exponent: a rolling contact over a roughness whose spatial PSD falls as k^-n excites a
+    fixed frequency f through S(k = f / v) / v, so its PSD there grows as v^(n - 1), v^3 for
+    the k^-4 of short-wave rail and race roughness. speed_ref <= 0: a stationary excitation
+    (factor 1). At rest, 0."""
+    if speed_ref <= 0.0:
+        return 1.0
+    return (abs(speed) / speed_ref) ** (0.5 * exponent)

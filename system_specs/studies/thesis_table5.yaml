@@ -1,8 +1,9 @@
 # The thesis' sensitivity study (4.2, Table 5): 18 cases, one change at a time from the
 # default run (80 kg, 4 ropes, travelling cable 0.435 kg/m, no chain, the elevator's own
-# travel, 33 % balance, 0.5 m/s², 1 m/s), on Elevators 1-4, down and up: 144 rides. Common
-# random numbers: every variant has the same noise, so the differences are the cases'; the
-# default case gets two more seeds for the run-to-run noise the trends are judged against.
+# travel, 33 % balance, 0.5 m/s², 1 m/s), on Elevators 1-4, down and up, three seeds each:
+# 432 rides. Common random numbers: seed s of every variant has the same noise, so the
+# differences are the cases'; each trend is the mean of its three paired differences,
+# judged against their own spread (cosim/studies/report.py).
 # Travel variants serve only the bottom and the top landing; 1.6 and 1.75 m/s use motor
 # version 2 (same masses and stiffnesses, thesis 4.2.3).
 name: thesis_table5
@@ -32,6 +33,6 @@ variants:
     speed_1.6: ["constants.speed=1.6", "constants.motor_version=2"]
     speed_1.75: ["constants.speed=1.75", "constants.motor_version=2"]
 directions: [down, up]
-seeds: {policy: common, seed: 1, noise: 2}
+seeds: {policy: common, seed: 1, repeats: 3}
 measures: [p2p, kinematics, bands]
 keep_series: false

@@ -162,8 +162,8 @@ def trends(table) -> list[dict]:
             return
         pa, pb, thr, n = _paired(sa, sb, sd[axis])
         if others is not None:  # the least: each other case, paired, against this one
-            other = [_paired(_seeds(table, base, c, axis, phases), sb, sd[axis])
-                     for c in others if _seeds(table, base, c, axis, phases)]
+            found = [_seeds(table, base, c, axis, phases) for c in others]
+            other = [_paired(sc, sb, sd[axis]) for sc in found if sc]
             others = [o[0] for o in other]
             thr = max([o[2] for o in other] + [0.0])
         verdict, why = judge(kind, target, pa, pb, thr, others)

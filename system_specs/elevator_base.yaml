@@ -136,8 +136,11 @@ components:
       chain_length: "= travel + 2"
       traction_mu: 0.2              # (assumed) equivalent friction of an undercut groove
       internal_step: 5.0e-4
-      noise_psd: 3.0                # (assumed) motor excitation the ideal machine lacks; with
-                                    # the car's, about 30 mg vertical p2p at constant speed
+      noise_psd: 3.0                # (assumed) motor excitation the ideal machine lacks (its
+                                    # bearings rolling); with the car's, about 30 mg vertical
+                                    # p2p at 1 m/s
+      noise_speed: 1.0              # (assumed) the PSD holds at 1 m/s and goes as v^3 (a
+                                    # race's roughness falls as k^-4): still at rest
   car:
     fmu: ../fmus_src/elevator_car.py
     # 1 ms; pads and the floor mode are inside, stepped exactly.
@@ -154,9 +157,14 @@ components:
       floor_damping_ratio: 0.03     # (assumed)
       initial_position: "= travel"
       beam_offset: "= beam_offset"
-      noise_psd: 1.5                # (assumed) car body excitation (thesis 3.2: white noise)
-      noise_psd_x: 0.5              # (assumed) lateral body excitation, well below the rails'
-      noise_psd_y: 0.5
+      # the car body's excitation (thesis 3.2: white forces), as the shoes rolling on the
+      # rails' surface: each PSD holds at 1 m/s and goes as v^3 (a contact over roughness of
+      # spatial PSD k^-n excites a fixed frequency as v^(n-1); rail roughness: k^-4), so a
+      # parked car is still (the thesis check: below 5 mg)
+      noise_psd: 1.5                # (assumed) vertical; about 30 mg p2p at 1 m/s with the motor's
+      noise_psd_x: 2.0              # (assumed) lateral: with the rails below, about the
+      noise_psd_y: 2.0              #   thesis' lateral level at 1 m/s (the rails give 2-3 mg)
+      noise_speed: 1.0              # (assumed) see above
       # lateral: the rigid car on four guide shoes, 2.5 m apart (thesis 3.2)
       inertia_x: "= 770.0 * (car_mass + load) / 840.0"   # (assumed) a 3 m x 1.4 m body
       inertia_y: "= 715.0 * (car_mass + load) / 840.0"   # (assumed) a 3 m x 1.1 m body
@@ -168,7 +176,10 @@ components:
       shoe_cx: 700.0                # (assumed) about 6 % of critical on the lateral modes
       shoe_cy: 700.0
       shoe_mu: 0.05                 # (thesis 3.2.1) roller shoes
-      rail_file: "path:rails/lab_rails.csv"   # synthetic lab rails (rails/generate_rails.py)
+      # synthetic rails with the FRA alignment spectrum's shape (W^-4 below 7.6 m, waves over
+      # 10 m aligned out) and the lab's peak-to-peak (generate_rails.py --spectrum fra
+      # --align-length 10); lab_rails.csv is the thesis' segment description
+      rail_file: "path:rails/fra_rails.csv"
       rail_average: 1               # (thesis 4.1) left/right average, scaled:
       rail_scale_x: 0.7             #   0.7 in x: 0.75 mm max p2p
       rail_scale_y: 0.4             #   0.4 in y: 0.70 mm max p2p

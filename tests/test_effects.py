@@ -204,15 +204,18 @@ def test_rope_stiffness_moves_the_car_mode_as_the_linear_model(tmp_path):
 
 
 def test_mount_and_floor_modes_move_as_the_linear_model(tmp_path):
-    """Standing car, motor and car body driven by their white noise: the mount's resonance in
-    hoisting.mount_deflection and the floor's in car.acc_z sit where the linear model's
-    response peaks; stiffening the mount x2 and lowering the floor to 70 Hz move them by the
-    predicted amounts (within 1 Hz for the mount, 2 Hz for the 3 %-damped floor)."""
+    """Standing car, motor and car body driven by their white noise (made stationary): the
+    mount's resonance in hoisting.mount_deflection and the floor's in car.acc_z sit where
+    the linear model's response peaks; stiffening the mount x2 and lowering the floor to
+    70 Hz move them by the predicted amounts (within 1 Hz for the mount, 2 Hz for the
+    3 %-damped floor)."""
     rec = [{"variables": ["hoisting.mount_deflection", "car.acc_z"], "interval": 0.001}]
     cases = {"nominal": {}, "mount": {"hoisting.mount_stiffness": 9.6e6},
              "floor": {"car.floor_frequency": 70.0}}
     for name, sets in cases.items():
-        comps = {"controller": STANDSTILL, "car": dict(STRAIGHT)}
+        # the nominal excitation rolls (still at rest): stationary here, to show the modes
+        comps = {"controller": STANDSTILL, "car": {**STRAIGHT, "noise_speed": 0.0},
+                 "hoisting": {"noise_speed": 0.0}}
         for key, value in sets.items():
             comp, param = key.split(".")
             comps.setdefault(comp, {})[param] = value
@@ -347,7 +350,8 @@ def test_clearance_decouples_the_car_and_adds_impacts(tmp_path):
     them at the ends of the play (10-40 Hz up)."""
     rec = [{"variables": ["car.acc_x", "car.shoe_top_left_fx"], "interval": 0.001}]
     bands = {}
-    for name, extra in (("springs", {}), ("play", {"shoe_clearance_x": 2e-4})):
+    lab = {"rail_file": str(SPECS / "rails" / "lab_rails.csv")}  # joints and steps
+    for name, extra in (("springs", lab), ("play", {**lab, "shoe_clearance_x": 2e-4})):
         res, _ = run(tmp_path, f"play_{name}", components={"car": extra},
                      experiment={"stop": 10.0}, record=rec)
         w = _window(res, (5.0, 9.5))

@@ -47,7 +47,7 @@ def test_floor_and_monotonic_growth(two_seeds):
     c = copy.deepcopy(b)
     c.channels["acc_z"] = c["acc_z"] + 0.5 * np.sin(2 * np.pi * 37.45 * c.t)
     (axis, phase, feature), _, share = gap(a, c).top(1)[0]
-    assert axis == "acc_z" and feature in ("band_39.8Hz", "band_31.6Hz", "lsd", "p2p")
+    assert axis == "acc_z" and feature in ("band_39.8Hz", "band_31.6Hz", "lsd", "p2p", "a95")
     assert share > 0.05
 
 

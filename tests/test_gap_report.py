@@ -96,8 +96,9 @@ def test_bad_input(tmp_path, capsys):
 
 def test_events_locked_to_the_shaft_or_to_time(tmp_path):
     """An up and a down ride, each with a rail bump at 9 m (shaft) and a burst 6 s after the
-    start (time, say a door operator): the bump recurs at one car height, the burst at one
-    time."""
+    start (time, say a door operator; 40 mg, some 6x the lateral RMS of its 1 m bin, where
+    an event must stand 3 scatters of two seeds' bins, ln 1.2-1.3 here): the bump recurs at
+    one car height, the burst at one time."""
     from cosim.gap.report import run_gaps
 
     bump = ["car.rail_bump_height=9.0", "car.rail_bump=0.002", "car.rail_bump_channel=1",
@@ -110,7 +111,7 @@ def test_events_locked_to_the_shaft_or_to_time(tmp_path):
         v = rows[:, head.index("velocity")]
         start = rows[np.argmax(np.abs(v) > 0.002), 0]
         t = rows[:, 0] - start - 6.0
-        rows[:, head.index("acc_y")] += 0.2 * np.exp(-(t / 0.15) ** 2) * np.sin(40 * t)
+        rows[:, head.index("acc_y")] += 0.4 * np.exp(-(t / 0.15) ** 2) * np.sin(40 * t)
         rec.write_text("\n".join(text[:2] + [",".join(repr(x) for x in r) for r in
                                             rows.tolist()]) + "\n")
 

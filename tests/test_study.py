@@ -125,19 +125,19 @@ def test_bad_study_specs_name_the_field(tmp_path):
 
 
 def test_a_study_extends_another_and_sets_every_variant(tmp_path):
-    """thesis_table5_rolling.yaml: thesis_table5's bases, cases, directions and seeds, each
+    """thesis_table5_stationary.yaml: thesis_table5's bases, cases, directions and seeds, each
     variant with the file's `sets` under its own (a case's own win); its rail file resolves
     beside the study; a bad `sets` entry (no such component, no value) or a missing parent is
     named with the field. (A parameter the FMU lacks is found where a run plans it.)"""
-    rolling = load_study(SPECS / "studies" / "thesis_table5_rolling.yaml")
+    other = load_study(SPECS / "studies" / "thesis_table5_stationary.yaml")
     plain = load_study(SPECS / "studies" / "thesis_table5.yaml")
-    assert rolling.bases == plain.bases and rolling.cases == plain.cases
-    a, b = rolling.variants(), plain.variants()
+    assert other.bases == plain.bases and other.cases == plain.cases
+    a, b = other.variants(), plain.variants()
     assert [v.id for v in a] == [v.id for v in b] and len(a) == 432
-    rails = str((SPECS / "rails" / "fra_rails.csv").resolve())
+    rails = str((SPECS / "rails" / "lab_rails.csv").resolve())
     for va, vb in zip(a, b):
-        assert va.sets == {**vb.sets, **rolling.sets} and va.params == vb.params
-        assert va.sets["car.rail_file"] == f"path:{rails}" and va.sets["car.noise_speed"] == 1
+        assert va.sets == {**vb.sets, **other.sets} and va.params == vb.params
+        assert va.sets["car.rail_file"] == f"path:{rails}" and va.sets["car.noise_speed"] == 0
     child = tmp_path / "child.yaml"
     for doc, field in (({"extends": str(SPECS / "studies" / "thesis_table5.yaml"),
                          "sets": ["cabin.noise_speed=1"]}, "sets"),

@@ -51,6 +51,7 @@ components:
       traction_mu: 0.2
       masses_per_fall: 10
       motor_noise_psd: 3.0
+      motor_noise_speed: 1.0
   car:
     replace: true
     fmu: truth_car.py
@@ -68,8 +69,9 @@ components:
       initial_position: "= travel"
       beam_offset: "= beam_offset"
       noise_psd: 1.5
-      noise_psd_x: 0.5
-      noise_psd_y: 0.5
+      noise_psd_x: 2.0
+      noise_psd_y: 2.0
+      noise_speed: 1.0
       inertia_x: "= 770.0 * (car_mass + load) / 840.0"
       inertia_y: "= 715.0 * (car_mass + load) / 840.0"
       inertia_z: "= 600.0 * (car_mass + load) / 840.0"   # (assumed) a 1.4 m x 1.1 m plan
@@ -84,6 +86,6 @@ components:
       shoe_cy: 700.0
       shoe_mu: 0.05
       roller_preload: 5.0e-4          # (assumed) lightly set rollers: they lift off rarely
-      rail_file: "path:../../system_specs/rails/lab_rails.csv"
+      rail_file: "path:../../system_specs/rails/fra_rails.csv"
       rail_scale_x: 0.7
       rail_scale_y: 0.4

@@ -13,10 +13,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cosim.diagnosis.residual import Residual, floor_of, residual, whitening
-from cosim.diagnosis.runs import Recording, Runs, plain_value, sensor_noise
+from cosim.diagnosis.runs import Recording, Runs, plain_value
 from cosim.diagnosis.significance import every_group, joined, strongest
 from cosim.errors import DiagnoseError
 from cosim.gap.metric import gap, shrink
+from cosim.gap.reproduce import sensor_noise
 from cosim.spec.load import load_spec
 
 

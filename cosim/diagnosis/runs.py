@@ -17,14 +17,12 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-from scipy.signal import welch
 
 from cosim.diagnosis.residual import Residual, residual
 from cosim.diagnosis.thresholds import Thresholds
 from cosim.errors import CosimError, DiagnoseError, GapError, Interrupted
 from cosim.gap.metric import Gap, gap
-from cosim.gap.reproduce import align, reproduction, shift
-from cosim.rides.analysis import AXES, kinematics
+from cosim.gap.reproduce import align, reproduction, shift, with_sensor_noise
 from cosim.rides.recording import Ride, read_ride, ride_of
 
 
@@ -205,32 +203,7 @@ def _with_sensor(sim: Ride, rec: Recording, seed: int) -> Ride:
     measuring chain), drawn from the simulation's seed: runs with one seed share it."""
     if not rec.sensor_sd:
         return sim
-    rng = np.random.default_rng([seed, zlib.crc32(rec.label.encode())])
-    for axis, sd in rec.sensor_sd.items():
-        sim.channels[axis] = sim.channels[axis] + rng.normal(0.0, sd, len(sim.t))
-    return sim
-
-
-def sensor_noise(measured: Ride, sim: Ride) -> dict[str, float]:
-    """Per axis, the white noise (sd, m/s^2) the recording has beyond the model at
-    standstill before the ride: sensor and measuring chain, not the elevator. The median
-    over frequency of the two spectra's difference: white noise lifts every bin alike, the
-    car's own modes at standstill (a floor mode excited by the motor's noise) only a few,
-    and their random level would swamp a difference of variances."""
-    start = kinematics(measured)["figures"]["start_s"] - 0.2
-    out = {}
-    for axis in AXES:
-        m, s = (measured.t > 0.1) & (measured.t < start), (sim.t > 0.1) & (sim.t < start)
-        if m.sum() < 100 or s.sum() < 100:
-            continue
-        n = int(min(256, m.sum(), s.sum()))
-        _, pm = welch(measured[axis][m], measured.fs, nperseg=n)
-        _, ps = welch(sim[axis][s], sim.fs, nperseg=n)
-        k = min(len(pm), len(ps))
-        extra = float(np.median(pm[:k] - ps[:k])) * 0.5 * measured.fs  # one-sided PSD
-        if extra > 0:
-            out[axis] = math.sqrt(extra)
-    return out
+    return with_sensor_noise(sim, rec.sensor_sd, [seed, zlib.crc32(rec.label.encode())])
 
 
 def _aligned(measured: Ride, sim: Ride) -> Ride:

@@ -5,7 +5,8 @@ per channel and per ride phase (each ride's own phases, matched by name):
 - `band`: ln of the ratio of band RMS in third-octave bands, 0.5 Hz to 100 Hz (or to 0.4 of
   the lower sample rate), from Welch PSDs; weight 1 per band; only in phases of 2 s or more
   and bands with four cycles in the phase (shorter ones are too noisy to compare);
-- `p2p` and `a95`: ln of the ratio of max and A95 peak-to-peak (thesis filter); weight 2 each;
+- `p2p` and `a95`: ln of the ratio of max and A95 peak-to-peak (thesis filter; acc_z above
+  the kinematic 2 Hz, see `_vibration`); weight 2 each;
 - `lsd`: log-spectral distance of the PSDs, sqrt(mean((ln(Pa/Pb) / 2)²)) over 0.5..100 Hz (an
   amplitude log-ratio, like the others); weight 4;
 - `travel`: ln of the ratio of band RMS of acc_z over the distance travelled (resampled on
@@ -34,8 +35,9 @@ per channel and per ride phase (each ride's own phases, matched by name):
   the velocity correlation), divided by the first ride's RMS; weight 4.
 The total is the weighted RMS of all features. Report it beside the noise floor G_floor (the
 gap between two simulations that differ only in their noise seed), and a change's effect as
-`shrink` = (G_before - G_after) / (G_before - G_floor). Floors keep logs finite: RMS and p2p below
-1e-5 m/s² count as 1e-5, PSDs below 1e-12 (m/s²)²/Hz as 1e-12.
+`shrink` = (G_before - G_after) / (G_before - G_floor). Floors keep logs finite: RMS below
+1e-5 m/s² counts as 1e-5, p2p and A95 below 1 mg as 1 mg (`P2P_FLOOR`), PSDs below 1e-12
+(m/s²)²/Hz as 1e-12.
 """
 
 from __future__ import annotations
@@ -58,6 +60,12 @@ KINEMATIC_HZ = 2.0  # the kinematic channels are compared below this frequency
 PHASES = ("jerk_in", "constant_acceleration", "jerk_out", "constant_speed", "deceleration")
 LEVELS = ("constant_acceleration", "constant_speed", "deceleration")  # the torque's levels
 _RMS_FLOOR, _PSD_FLOOR = 1e-5, 1e-12
+# m/s^2 (1 mg): p2p and A95 below it count as it. About the p2p the benchmark's quietest
+# sensor (0.5e-6 (m/s^2)^2/Hz) gives over a 0.8 s jerk phase at the 12 Hz lateral filter
+# (0.25 mg sd, some 20 half-cycles); a rolling car in its jerk-in moves 0.1-0.4 mg
+# laterally, and two seeds' log ratio of that is 1.2 (Elevator 1): the sensor's floor,
+# not the elevator.
+P2P_FLOOR = 9.80665e-3
 MIN_SPECTRAL_S = 2.0  # phases shorter than this give p2p features only
 TRAVEL_SPEED = 0.2  # travel spectra: while the car moves at this share of its top speed
 TRAVEL_STEP = 5e-4  # m, their resampling step (at 0.2 m/s: 400 samples a second)
@@ -145,7 +153,7 @@ def gap(a: Ride, b: Ride, part: str | None = None, per_rev: float | None = None)
         feats[key], weights[key] = float(value), w
 
     for axis in AXES:
-        ya, yb = filtered(a, axis, "thesis"), filtered(b, axis, "thesis")
+        ya, yb = _vibration(a, axis), _vibration(b, axis)
         for phase in PHASES:
             if phase not in ka["phases"] or phase not in kb["phases"]:
                 continue
@@ -159,10 +167,10 @@ def gap(a: Ride, b: Ride, part: str | None = None, per_rev: float | None = None)
             if ma.sum() < 16 or mb.sum() < 16:
                 continue
             pa, pb = peak_to_peak(a.t[ma], ya[ma]), peak_to_peak(b.t[mb], yb[mb])
-            put((axis, phase, "p2p"), math.log(max(pa.max, _RMS_FLOOR) /
-                                               max(pb.max, _RMS_FLOOR)), WEIGHTS["p2p"])
-            put((axis, phase, "a95"), math.log(max(pa.a95, _RMS_FLOOR) /
-                                               max(pb.a95, _RMS_FLOOR)), WEIGHTS["a95"])
+            put((axis, phase, "p2p"), math.log(max(pa.max, P2P_FLOOR) /
+                                               max(pb.max, P2P_FLOOR)), WEIGHTS["p2p"])
+            put((axis, phase, "a95"), math.log(max(pa.a95, P2P_FLOOR) /
+                                               max(pb.a95, P2P_FLOOR)), WEIGHTS["a95"])
             if min(a1 - a0, b1 - b0) < MIN_SPECTRAL_S:
                 continue  # too short for a spectrum worth comparing
             fa, psa = _psd(a[axis][ma], a.fs)
@@ -310,6 +318,16 @@ def _aligned_difference(a: Ride, b: Ride, lag: tuple[np.ndarray, float], va: np.
     xb = _slow(np.interp(t - shift, b.t, vb, left=vb[0], right=vb[-1]), fs)
     scale = max(float(np.sqrt(np.mean(xa ** 2))), 1e-9)
     return float(np.sqrt(np.mean((xa - xb) ** 2)) / scale)
+
+
+def _vibration(ride: Ride, axis: str) -> np.ndarray:
+    """A channel for the p2p and A95 features: thesis-filtered, and for acc_z
+    less its part below KINEMATIC_HZ. acc_z carries the ride's acceleration, and a
+    half-cycle p2p of a ramp is bimodal: where noise crosses the window's mean mid-ramp it
+    splits the swing (jerk-in, a quiet model with a recording's sensor noise: 0.27 against
+    0.51 m/s^2, 10 of 12 noise draws split); the motion is the kinematic channels'."""
+    y = filtered(ride, axis, "thesis")
+    return y - _slow(y, ride.fs) if axis == "acc_z" else y
 
 
 def _slow(x: np.ndarray, fs: float) -> np.ndarray:

@@ -2,8 +2,10 @@
 
 The recording is read and checked; the same run is simulated with the nominal model (load,
 floors, direction and profile from the sidecar; the command line's --set wins, with a
-warning); a second simulation with another noise seed gives the noise floor; the two rides
-are aligned in time. Outputs: DIR/gap.json, a self-contained DIR/report.html, a summary.
+warning); a second simulation with another noise seed gives the noise floor; the rides are
+aligned in time, and both simulations carry the recording's sensor noise (beyond the model's,
+from its standstill: `sensor_noise`). Outputs: DIR/gap.json, a self-contained
+DIR/report.html, a summary.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from scipy.signal import welch
 
 from cosim.errors import GapError
 from cosim.gap.metric import Gap, gap
-from cosim.gap.reproduce import align, reproduction, shift
+from cosim.gap.reproduce import align, reproduction, sensor_noise, shift, with_sensor_noise
 from cosim.gap.shaft import along_shaft, line_differences
 from cosim.master.run import simulate
 from cosim.rides.analysis import AXES, filtered, kinematics
@@ -121,7 +123,11 @@ def run_gap(spec_path: Path, measured_path: Path, out: Path,
                      stop_time=round(stop, 3), seed=seed + k)
         sims.append(read_ride(r.csv))
     offset = align(measured, sims[0])
+    # the recording's measuring chain on both simulations: a quiet phase (a parked or
+    # slowly rolling car) compares the sensor with the sensor, not with the model's silence
     sims = [shift(s, offset) for s in sims]
+    sd = sensor_noise(measured, sims[0])
+    sims = [with_sensor_noise(s, sd, [seed, k]) for k, s in enumerate(sims)]
     g, floor = gap(measured, sims[0]), gap(sims[1], sims[0]).total
     km, ks = kinematics(measured), kinematics(sims[0])  # once, for the maps below
     spec = load_spec(spec_path, overrides)
@@ -132,6 +138,9 @@ def run_gap(spec_path: Path, measured_path: Path, out: Path,
         f_rot = v * float(p.get("roping", 2.0)) / (2 * math.pi * float(p.get("sheave_radius",
                                                                                0.17)))
     shaft = along_shaft(measured, sims[0], km, ks)
+    scatter: dict[str, list[float]] = {}  # the two seeds' bins: what noise alone gives
+    for d in along_shaft(sims[1], sims[0], kinematics(sims[1]), ks):
+        scatter.setdefault(d["axis"], []).append(d["log_rms_ratio"])
     lines = line_differences(measured, sims[0], km, ks, f_rot)
     top = g.top(5)
     where = ", ".join(f"{'/'.join(k)} ({100 * s:.0f} %)" for k, _, s in top[:3])
@@ -147,7 +156,9 @@ def run_gap(spec_path: Path, measured_path: Path, out: Path,
               "features": [{"channel": k[0], "phase": k[1], "feature": k[2], "value": v,
                             "share": g.share(k)} for k, v in g.features.items()],
               "top": [{"where": list(k), "value": v, "share": s} for k, v, s in g.top(10)],
-              "along_shaft": shaft, "along_shaft_top": shaft_top, "lines": lines,
+              "along_shaft": shaft, "along_shaft_top": shaft_top,
+              "along_shaft_scatter": {a: float(np.sqrt(np.mean(np.square(v))))
+                                      for a, v in scatter.items()}, "lines": lines,
               "f_rot_hz": f_rot}
     (out / "gap.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
     if figures:
@@ -155,15 +166,40 @@ def run_gap(spec_path: Path, measured_path: Path, out: Path,
     return result
 
 
+def _peaks(along: list[dict], thresholds: dict[str, float], default: float) -> list[dict]:
+    """The along-shaft bins that are events: |ln ratio| above the axis' threshold (or the
+    default) and at least its
+    neighbours' (1 m above and below, same axis). The ringing after an impulse spans
+    several bins, trailing the car's direction (a rail bump on Elevator 1: 4.5-10.5 m,
+    8.8-14.8 s down); a run of raised bins would match a ride the other way by height and by
+    time at once, and its peak is where the event is."""
+    level = {(d["axis"], round(d["height_m"], 3)): abs(d["log_rms_ratio"]) for d in along}
+    out = []
+    for d in along:
+        v, h = abs(d["log_rms_ratio"]), d["height_m"]
+        near = [level.get((d["axis"], round(h + dh, 3)), 0.0) for dh in (-1.0, 1.0)]
+        if v > thresholds.get(d["axis"], default) and v >= max(near):
+            out.append(d)
+    return out
+
+
+SHAFT_SCATTERS = 3.0  # an event's |ln ratio| is this many times two seeds' scatter of the
+# same bins at least: about 0.3 % of noise bins pass (Gaussian, two-sided), 0.1 false events
+# a ride of 15 bins in three axes
+
+
 def locking(rides: list[dict], threshold: float = 0.3) -> list[dict]:
-    """Events (along-shaft bins where the measured RMS is e^threshold off the model's) seen in
-    two or more rides: locked to the shaft if they recur at one car height, to time if they
-    recur at one time after the start (rides in other directions or at other speeds)."""
+    """Events seen in two or more rides: along-shaft bins where the measured RMS is
+    e^threshold off the model's, or SHAFT_SCATTERS times the noise floor's scatter of the
+    bins (a ride's `along_shaft_scatter`, per axis) where more, and a peak along the shaft
+    (`_peaks`). Locked to the shaft if they recur at one car height, to time if they recur at
+    one time after the start (rides in other directions or at other speeds)."""
     if len(rides) < 2:
         return [{"verdict": "one ride: whether events are locked to the shaft or to time "
                             "needs rides in both directions or at two speeds"}]
-    events = [[d for d in r["along_shaft"] if abs(d["log_rms_ratio"]) > threshold]
-              for r in rides]
+    events = [_peaks(r["along_shaft"], {axis: max(threshold, SHAFT_SCATTERS * v) for axis, v
+                                        in r.get("along_shaft_scatter", {}).items()},
+                     threshold) for r in rides]
     out = []
     for e in events[0]:
         for other in events[1:]:

@@ -1,15 +1,19 @@
 """A recorded ride reproduced by the model: the overrides that make the spec run it (floors,
-load, profile from the recording's sidecar), and the two rides put on one clock."""
+load, profile from the recording's sidecar), the two rides put on one clock, and the
+recording's sensor noise (beyond the model's) estimated and added to a simulated ride."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import math
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
+from scipy.signal import welch
+from scipy.stats import chi2
 
 from cosim.errors import GapError
-from cosim.rides.analysis import kinematics
+from cosim.rides.analysis import AXES, kinematics
 from cosim.rides.recording import Ride
 from cosim.spec.load import load_spec
 from cosim.spec.rides import PROFILE, landings_of, ride_overrides, ride_time
@@ -82,3 +86,40 @@ def shift(ride: Ride, offset: float) -> Ride:
     ride.t = ride.t[keep]
     ride.channels = {k: v[keep] for k, v in ride.channels.items()}
     return ride
+
+
+def sensor_noise(measured: Ride, sim: Ride) -> dict[str, float]:
+    """Per axis, the white noise (sd, m/s^2) the recording has beyond the model at
+    standstill before the ride: sensor and measuring chain, not the elevator. The median
+    over frequency of the two spectra's difference: white noise lifts every bin alike, the
+    car's own modes at standstill (a floor mode excited by the motor's noise) only a few,
+    and their random level would swamp a difference of variances. A white noise's Welch
+    bins scatter as chi-squared with nu degrees of freedom (Hann, half overlap, K segments:
+    nu = 36 K^2 / (19 K - 1), 2 for one), whose median is below its mean (ln 2 of it for
+    one segment): the median is divided by that ratio."""
+    start = kinematics(measured)["figures"]["start_s"] - 0.2
+    out = {}
+    for axis in AXES:
+        m, s = (measured.t > 0.1) & (measured.t < start), (sim.t > 0.1) & (sim.t < start)
+        if m.sum() < 100 or s.sum() < 100:
+            continue
+        n = int(min(256, m.sum(), s.sum()))
+        _, pm = welch(measured[axis][m], measured.fs, nperseg=n)
+        _, ps = welch(sim[axis][s], sim.fs, nperseg=n)
+        k = min(len(pm), len(ps))
+        segments = 1 + (int(m.sum()) - n) // (n - n // 2)
+        nu = 36.0 * segments ** 2 / (19.0 * segments - 1.0)
+        extra = float(np.median(pm[:k] - ps[:k])) / (chi2.median(nu) / nu) \
+            * 0.5 * measured.fs  # one-sided PSD
+        if extra > 0:
+            out[axis] = math.sqrt(extra)
+    return out
+
+
+def with_sensor_noise(sim: Ride, sd: Mapping[str, float], seed: int | Sequence[int]) -> Ride:
+    """The simulated ride with white noise of these sd (m/s^2, per axis) added, drawn from
+    `seed` (a recording's measuring chain on the model's sensor)."""
+    rng = np.random.default_rng(seed)
+    for axis, s in sd.items():
+        sim.channels[axis] = sim.channels[axis] + rng.normal(0.0, s, len(sim.t))
+    return sim

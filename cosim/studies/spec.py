@@ -3,7 +3,7 @@
     name: my_study
     extends: other_study.yaml      # optional: its keys, each overridden by this file's
     bases: {E1: ../elevator1.yaml, E3: ../elevator3.yaml}
-    sets: ["car.noise_speed=1"]    # optional: overrides of every variant (a model change
+    sets: ["car.noise_speed=0"]    # optional: overrides of every variant (a model change
                                    # the whole study runs on); a case's own win
     variants:                      # one of:
       one_at_a_time: {default: [], load_315: ["constants.load=315"], ...}

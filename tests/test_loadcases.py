@@ -24,7 +24,6 @@ DISAGREE = {
     "peak car buffer force, 630 kg": "both within 20 % of one figure is an edge case",
     "counterweight velocity after impact, one pad": "the ropes slip over the braked sheave",
     "sheave speed after impact, one pad": "the ropes slip over the braked sheave",
-    "parked car: vertical max p2p at standstill (80 Hz low pass)": "acts on a parked car",
 }
 
 

@@ -52,6 +52,8 @@ def test_the_table_from_a_study(tmp_path):
     ride("E1", "balance_40", 1, 10.0, 8.0, 18.0)
     ride("E1", "balance_50", 1, 10.2, 8.1, 16.0)     # least z by 2 mg; lateral unchanged
     ride("E1", "acceleration_0.3", 1, 10, 8, 20, accel=35.0)  # -25 mg against -28.5: agree
+    ride("E2", "load_315", 1, 12.0, 6.0, 13.0)       # sliding: least z near half load ...
+    ride("E2", "load_630", 1, 12.0, 6.0, 14.5)       # ... by 1.5 mg (2 x 0.5 mg floor: 1)
     got = {(r["trend"], r["elevator"], r["axis"]): r["verdict"] for r in trends(
         pd.DataFrame(rows))}
     assert got[("speed 1 -> 0.63 m/s: lateral p2p -50 % or more", "E1", "acc_x")] == "agree"
@@ -60,6 +62,10 @@ def test_the_table_from_a_study(tmp_path):
     assert got[("speed 1 -> 1.75 m/s: lateral about 2.5x", "E1", "acc_x")] == "agree"
     assert got[("speed 1 -> 1.75 m/s: lateral about 2.5x", "E1", "acc_y")] == "agree"
     assert got[("balancing 50 %: least vertical p2p", "E1", "acc_z")] == "agree"
+    assert got[("more load, sliding shoes: least vertical p2p near half load", "E2",
+                "acc_z")] == "agree"
+    assert ("more load, sliding shoes: least vertical p2p near half load", "E1",
+            "acc_z") not in got  # roller shoes: the load's own statement
     assert got[("balancing 50 %: lateral unchanged", "E1", "acc_x")] == "agree"
     assert got[("acceleration 0.5 -> 0.3 m/s²: acceleration-phase peak falls", "E1",
                 "acc_z")] == "agree"

@@ -46,6 +46,7 @@ RUNS = {  # name: (spec, overrides, stop time or None)
     "cwt_buffer_0kg": ("loadcases/cwt_buffer.yaml", {}, None),
     "cwt_buffer_630kg": ("loadcases/cwt_buffer.yaml", FULL, None),
     "nominal": ("elevator1.yaml", {}, 17.5),
+    "parked": ("elevator1.yaml", {"controller.t_call": 1e3}, 6.0),  # no call: brakes held
     "lines_1.0": ("elevator1.yaml", LINES, 17.5),
     "lines_0.63": ("elevator1.yaml", {**LINES, "constants.speed": 0.63}, 17.5),
 }
@@ -307,12 +308,12 @@ def _line_rows(results: dict[str, Results], spec) -> list[Row]:
                      mount, "Hz", ("abs", 2.0), "calibrated", "mount_stiffness derived to "
                      "put the mount mode at 23-25 Hz", 24.0))
     rows.append(_row("4.2.9", "parked car: vertical max p2p at standstill (80 Hz low pass)",
-                     "a parked car is still (issue #23: below 5 mg)", _parked_p2p(nominal),
-                     "mg", ("abs", 5.0), "predicted",
-                     "the white noise (car 1.5, motor 3 N²/Hz) stands in for the running "
-                     "machine's excitation and acts on a parked car alike; 4.2.9 names it the "
-                     "model's generic excitation. At 1/75 of it a parked car reads 3.5 mg "
-                     "(the constant speed then 3.6-4.8 mg)", 0.0))
+                     "a parked car is still (issue #23: below 5 mg)",
+                     _parked_p2p(results["parked"]), "mg", ("abs", 5.0), "predicted",
+                     "the generic excitation (4.2.9: white forces on car and motor) rolls: "
+                     "its PSD goes as the speed cubed (noise_speed), so a car with no call "
+                     "and its brakes held feels none (the stationary noise gave 30 mg)",
+                     0.0))
     floor_f = spec.components["car"].parameters["floor_frequency"]
     rows.append(_row("Table 4", "floor mode, no effects", f"{floor_f:g} Hz (spec)",
                      _mode(nominal, 60.0, 120.0), "Hz", ("abs", 2.0), "calibrated",

@@ -147,6 +147,7 @@ TRENDS = [
      "within", 1.0, "under -1 mg (4.2)"),
 ]
 ACCEL_PEAK = {"E1": -28.5, "E2": -32.8, "E3": -41.7, "E4": -38.8}  # mg, thesis 4.2
+SLIDING = ("E2", "E4")  # the thesis' sliding-shoe elevators (Table 3)
 
 
 def trends(table) -> list[dict]:
@@ -181,6 +182,10 @@ def trends(table) -> list[dict]:
     for base in bases:
         add("balancing 50 %: least vertical p2p", base, "acc_z", "default", "balance_50",
             "least", None, "least vertical p2p (4.2)", others=("default", "balance_40"))
+        if base in SLIDING:
+            add("more load, sliding shoes: least vertical p2p near half load", base, "acc_z",
+                "default", "load_315", "least", None, "least vertical near half load (4.2)",
+                others=("default", "load_630"))
         if base in ACCEL_PEAK:
             add("acceleration 0.5 -> 0.3 m/s²: acceleration-phase peak falls", base, "acc_z",
                 "default", "acceleration_0.3", "delta", ACCEL_PEAK[base],

@@ -166,13 +166,17 @@ def run_gap(spec_path: Path, measured_path: Path, out: Path,
     return result
 
 
+SHAFT_SCATTERS = 3.0  # an event's |ln ratio| is this many times two seeds' scatter of the
+# same bins at least: about 0.3 % of noise bins pass (Gaussian, two-sided), 0.1 false events
+# a ride of 15 bins in three axes
+
+
 def _peaks(along: list[dict], thresholds: dict[str, float], default: float) -> list[dict]:
     """The along-shaft bins that are events: |ln ratio| above the axis' threshold (or the
-    default) and at least its
-    neighbours' (1 m above and below, same axis). The ringing after an impulse spans
-    several bins, trailing the car's direction (a rail bump on Elevator 1: 4.5-10.5 m,
-    8.8-14.8 s down); a run of raised bins would match a ride the other way by height and by
-    time at once, and its peak is where the event is."""
+    default) and at least its neighbours' (1 m above and below, same axis). The ringing
+    after an impulse spans several bins, trailing the car's direction (a rail bump on
+    Elevator 1: 4.5-10.5 m, 8.8-14.8 s down); a run of raised bins would match a ride the
+    other way by height and by time at once, and its peak is where the event is."""
     level = {(d["axis"], round(d["height_m"], 3)): abs(d["log_rms_ratio"]) for d in along}
     out = []
     for d in along:
@@ -181,11 +185,6 @@ def _peaks(along: list[dict], thresholds: dict[str, float], default: float) -> l
         if v > thresholds.get(d["axis"], default) and v >= max(near):
             out.append(d)
     return out
-
-
-SHAFT_SCATTERS = 3.0  # an event's |ln ratio| is this many times two seeds' scatter of the
-# same bins at least: about 0.3 % of noise bins pass (Gaussian, two-sided), 0.1 false events
-# a ride of 15 bins in three axes
 
 
 def locking(rides: list[dict], threshold: float = 0.3) -> list[dict]:

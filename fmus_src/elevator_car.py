@@ -344,9 +344,11 @@ class elevator_car(CosimSlave):
         f_b0 = -self._dm * g
         x = self._x
         audit = self._audit if self.energy_audit else None
+        active = self._noise.active
+        rolling = active and self.noise_speed > 0.0  # else rolling_gain is 1: not called
         for i in range(n):
-            noise = self._noise.at(t + i * self._h) if self._noise.active else _ZERO3
-            if self.noise_speed > 0.0 and self._noise.active:
+            noise = self._noise.at(t + i * self._h) if active else _ZERO3
+            if rolling:
                 noise = noise * rolling_gain(x[1], self.noise_speed, self.noise_speed_exponent)
             # lateral: rails at the shoes now, then an exact step with them held
             self._rails_now(self.initial_position + x[2], x[3])

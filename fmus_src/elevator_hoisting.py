@@ -251,6 +251,7 @@ class elevator_hoisting(CosimSlave):
         theta, w, z, vz, yw, vw = (self._theta, self._w, self._z, self._vz, self._yw_top,
                                    self._vw)
         noise = self._noise if self._noise.active else None
+        roll = (self.noise_speed, self.noise_speed_exponent) if self.noise_speed > 0.0 else None
         eh, ev = self.sheave_eccentricity_h, self.sheave_eccentricity_v
         ecc = bool(eh or ev)
         audit = self._audit if self.energy_audit else None
@@ -287,8 +288,8 @@ class elevator_hoisting(CosimSlave):
             theta += h * w
             # motor on its mount (ropes pull the sheave down), counterweight on its ropes
             f_noise = noise.at(t + i * h)[0] if noise is not None else 0.0
-            if f_noise and self.noise_speed > 0.0:
-                f_noise *= rolling_gain(w * r / R, self.noise_speed, self.noise_speed_exponent)
+            if f_noise and roll is not None:
+                f_noise *= rolling_gain(w * r / R, *roll)
             vz += h * (-km * z - cm * vz - mm * g - ts_c - ts_w + f_noise) / mm
             z += h * vz
             lb = (y_car0 + v_b * i * h + yw - off - self.chain_length) / 2

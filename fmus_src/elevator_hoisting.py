@@ -8,7 +8,10 @@ stretches by e_c = q + z_m - R y_b + C_c, the counterweight side by e_w = -q + z
 + C_w (y_b: car pulleys, y_w': counterweight pulley, z_m: motor lift on its mount). Each side
 is a rope of length L (n EA / L, stiffness following the car's position) in series with its
 hitch spring; tension T = k e + beta k de/dt (no compression); the falls carry R T.
-Rope weight adds n rho g L_fall to each side's tension at the sheave. Traction: the rope
+Rope weight adds n rho g L_fall to each side's tension at the sheave. With rope_waves_to >= 0
+the ropes have mass too (elevator_fmu_kit.ropes): each side's longitudinal modes up to that
+frequency, the rest of its mass at its ends; their forces add to the tension at the sheave
+and to the force on the car's and the counterweight's pulleys. Traction: the rope
 sticks while |T_c - T_w| <= min(T_c, T_w)(e^(mu alpha) - 1) (Euler-Eytelwein) and slips,
 quasi-statically, by what restores that limit otherwise.
 
@@ -36,6 +39,7 @@ import math
 
 from elevator_fmu_kit import CosimSlave
 from elevator_fmu_kit.noise import WhiteNoise, rolling_gain
+from elevator_fmu_kit.ropes import RopeModes
 
 
 class elevator_hoisting(CosimSlave):
@@ -56,6 +60,9 @@ class elevator_hoisting(CosimSlave):
         r("rope_density", "parameter", "kg/m", 0.23, "per rope")
         r("rope_beta", "parameter", "s", 1.0e-3, "stiffness-proportional rope damping")
         r("rope_factor", "parameter", "1", 1.0, "factor on rope_EA")
+        r("rope_waves_to", "parameter", "Hz", -1.0, "ropes with mass: their longitudinal "
+          "modes up to this frequency, the rest of their mass at their ends (< 0: massless "
+          "ropes, their weight only)")
         r("hitch_stiffness", "parameter", "N/m", 2.0e6, "rope fixation spring, per side")
         r("sheave_height", "parameter", "m", 21.6)
         r("car_mass_total", "parameter", "kg", 840.0, "car with its load, for the pretension")
@@ -114,7 +121,8 @@ class elevator_hoisting(CosimSlave):
         r("work_buffer", "output", "J", 0.0, "by the counterweight buffer on the cwt")
         r("work_pulleys", "output", "J", 0.0, "by the ropes on the car pulleys (leaves here)")
         r("loss_brake", "output", "J", 0.0)
-        r("loss_ropes", "output", "J", 0.0, "in the ropes: damping and sliding over the sheave")
+        r("loss_ropes", "output", "J", 0.0, "in the ropes: damping, sliding over the sheave, "
+          "and what their mass takes up")
         r("loss_slip", "output", "J", 0.0, "of loss_ropes: spring energy released by slip")
         r("loss_mount", "output", "J", 0.0, "mount damping")
 
@@ -161,6 +169,16 @@ class elevator_hoisting(CosimSlave):
         self._cw = t_w / self._k(lw) - z_rest + R * (self._yw_top
                                                      + self.sheave_radius * self._theta / R)
         self._ratio = math.exp(self.traction_mu * self.wrap_angle) - 1.0
+        self._waves = None
+        if self.rope_waves_to >= 0:  # one rope mass per side: car, counterweight
+            ea = self.n_ropes * self.rope_EA * self.rope_factor
+            self._waves = [RopeModes(ea, self.n_ropes * self.rope_density, self.rope_beta, R,
+                                     self.rope_waves_to, self.hitch_stiffness)
+                           for _ in range(2)]
+            for side, length in zip(self._waves, (lc, lw)):
+                side.set_length(length, self.internal_step)
+        self._vb_last = 0.0  # the car pulleys' velocity of the last step (their acceleration)
+        self._mass_f = (0.0, 0.0, 0.0, 0.0)  # rope mass: sheave ends (car, cwt), bodies
         self._noise = WhiteNoise(self.seed, [self.noise_psd], self.noise_dt)
         self._audit = [0.0] * 8  # motor, weights, buffer, pulleys, brake, ropes, slip, mount
         self._outputs(t_c, t_w, ts_c, ts_w, hang_c)
@@ -204,15 +222,17 @@ class elevator_hoisting(CosimSlave):
         c, s = math.cos(theta), math.sin(theta)
         return eh * s + ev * c, (eh * c - ev * s) * w
 
-    def _traction(self, t_c, t_w, kc, kw, lc, lw, commit=True):
+    def _traction(self, t_c, t_w, kc, kw, lc, lw, commit=True, off_c=0.0, off_w=0.0):
         """Slip the rope quasi-statically back to the Euler-Eytelwein limit if beyond it
-        (commit=False: only the tensions that slip would leave, for the outputs).
+        (commit=False: only the tensions that slip would leave, for the outputs); off_c,
+        off_w: what the ropes' mass adds to the tensions at the sheave.
 
         Slip ds moves rope over the sheave like a sheave turn (q = r theta + s): the car side
         tightens, t_c + kc ds, the counterweight side slackens, t_w - kw ds, neither below
         zero (a slack side stays slack until taken up). ds is found by bisection.
         """
-        g_c, g_w = self._rho_g * lc / self.roping, self._rho_g * lw / self.roping
+        g_c = self._rho_g * lc / self.roping + off_c
+        g_w = self._rho_g * lw / self.roping + off_w
         e = 1.0 + self._ratio
         ts_c, ts_w = t_c + g_c, t_w + g_w
         if max(ts_c, ts_w) <= e * min(ts_c, ts_w):
@@ -255,6 +275,13 @@ class elevator_hoisting(CosimSlave):
         eh, ev = self.sheave_eccentricity_h, self.sheave_eccentricity_v
         ecc = bool(eh or ev)
         audit = self._audit if self.energy_audit else None
+        waves = self._waves
+        if waves is not None:  # the ropes' mass: modes for this step's lengths
+            wc, ww = waves
+            wc.set_length(R * (hs - y_b0), h)
+            ww.set_length(R * (hs - yw), h)
+            acc_b = (v_b - self._vb_last) / dt  # the car pulleys' acceleration, last step's
+        fa_c = fa_w = fb_c = fb_w = 0.0
         for i in range(n):
             # the car pulleys move on at their velocity through the step (first-order hold):
             # a held position would bias the rope force by about k v dt / 2
@@ -273,17 +300,24 @@ class elevator_hoisting(CosimSlave):
             t_c = kc * (q + zr - R * y_b + cc + beta * (dq + vr - R * v_b))
             t_w = kw * (-q + zr - R * yw + cw + beta * (-dq + vr - R * vw))
             t_c, t_w = max(t_c, 0.0), max(t_w, 0.0)
-            ts_c, ts_w = t_c + rho_g * lc / R, t_w + rho_g * lw / R
+            if waves is not None:  # the ropes' mass pulls on the sheave and on the bodies
+                if t_c == 0.0:
+                    wc.slack()
+                if t_w == 0.0:
+                    ww.slack()
+                fa_c, fb_c, fa_w, fb_w = wc.fa, wc.fb, ww.fa, ww.fb
+            ts_c, ts_w = t_c + rho_g * lc / R - fa_c, t_w + rho_g * lw / R - fa_w
             s0 = self._s
             if max(ts_c, ts_w) > (1.0 + ratio) * min(ts_c, ts_w):
-                t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw)
-                ts_c, ts_w = t_c + rho_g * lc / R, t_w + rho_g * lw / R
+                t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw, True, -fa_c, -fa_w)
+                ts_c, ts_w = t_c + rho_g * lc / R - fa_c, t_w + rho_g * lw / R - fa_w
             # sheave with the brake: stick-slip friction up to its capacity
             tau = tq + r * (ts_w - ts_c)
             if ecc:
                 tau -= hor * (ts_c + ts_w)
             stick = -(J * w / h + tau)
             tau_b = stick if abs(stick) <= cap else -math.copysign(cap, w + h * tau / J)
+            w0, vz0, vw0 = w, vz, vw
             w += h * (tau + tau_b) / J
             theta += h * w
             # motor on its mount (ropes pull the sheave down), counterweight on its ropes
@@ -294,15 +328,19 @@ class elevator_hoisting(CosimSlave):
             z += h * vz
             lb = (y_car0 + v_b * i * h + yw - off - self.chain_length) / 2
             hang_w = chain_g * (yw - off - lb)
-            vw += h * (R * t_w - mw * g - hang_w + f_buf) / mw
+            vw += h * (R * t_w + fb_w - mw * g - hang_w + f_buf) / mw
             yw += h * vw
+            if waves is not None:  # the modes, forced by the ends' accelerations now
+                acc_z, acc_r = (vz - vz0) / h, r * (w - w0) / h
+                wc.advance(acc_r + acc_z, acc_b)
+                ww.advance(acc_z - acc_r, (vw - vw0) / h)
             if audit is not None:  # work over this substep: force x displacement (new v)
                 dth, dz, dyw = h * w, h * vz, h * vw
                 audit[0] += tq * dth
                 audit[1] += (r * rho_g * (lw - lc) / R * dth - rho_g * (lc + lw) / R * dz
                              - hang_w * dyw + f_noise * dz)
                 audit[2] += f_buf * dyw
-                audit[3] += R * t_c * v_b * h
+                audit[3] += (R * t_c + fb_c) * v_b * h
                 audit[4] -= tau_b * dth
                 # the ropes: the work the bodies do on them less their spring energy gained
                 ds = self._s - s0
@@ -314,20 +352,30 @@ class elevator_hoisting(CosimSlave):
                 spring = 0.5 * (kc * (max(e_c1, 0.0) ** 2 - max(ec, 0.0) ** 2)
                                 + kw * (max(e_w1, 0.0) ** 2 - max(ew, 0.0) ** 2))
                 audit[5] += t_c * dc + t_w * dw - spring
+                if waves is not None:  # what the ropes' mass took from the bodies
+                    audit[5] -= (fa_c * (r * dth + dz) + fa_w * (dz - r * dth) + fb_w * dyw
+                                 + fb_c * v_b * h)
                 audit[6] += 0.5 * (kc * (max(ec, 0.0) ** 2 - max(ec + ds, 0.0) ** 2)
                                    + kw * (max(ew, 0.0) ** 2 - max(ew - ds, 0.0) ** 2))
                 audit[7] += h * cm * vz * vz
         self._theta, self._w, self._z, self._vz, self._yw_top, self._vw = theta, w, z, vz, yw, vw
+        self._vb_last = v_b
         y_b = self._y_b = y_b0 + v_b * dt
         t_c, t_w, kc, kw, lc, lw = self._tensions(y_b, v_b, self._yw_top, self._vw)
-        t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw, commit=False)
+        if waves is not None:
+            fa_c, fb_c = (wc.fa, wc.fb) if t_c > 0.0 else (0.0, 0.0)
+            fa_w, fb_w = (ww.fa, ww.fb) if t_w > 0.0 else (0.0, 0.0)
+            self._mass_f = (fa_c, fa_w, fb_c, fb_w)
+        t_c, t_w = self._traction(t_c, t_w, kc, kw, lc, lw, False, -fa_c, -fa_w)
         hang_c, _ = self._hang(y_car0 + v_b * dt, self._yw_top - self.cwt_top_offset)
-        self._outputs(t_c, t_w, t_c + self._rho_g * lc / R, t_w + self._rho_g * lw / R, hang_c)
+        self._outputs(t_c, t_w, t_c + self._rho_g * lc / R - fa_c,
+                      t_w + self._rho_g * lw / R - fa_w, hang_c)
         return True
 
     def _outputs(self, t_c, t_w, ts_c, ts_w, hang_c):
         R, g = self.roping, self.gravity
-        self.rope_force, self.cwt_rope_force = R * t_c, R * t_w
+        _, _, fb_c, fb_w = self._mass_f
+        self.rope_force, self.cwt_rope_force = R * t_c + fb_c, R * t_w + fb_w
         self.cwt_hang_force = self._hang(self.car_position, self._yw_top - self.cwt_top_offset)[1]
         self.hang_force = hang_c
         self.sheave_speed, self.sheave_angle = self._w, self._theta
@@ -349,4 +397,5 @@ class elevator_hoisting(CosimSlave):
                        + 0.5 * self.cwt_mass * self._vw ** 2
                        + 0.5 * self.mount_stiffness * self._z ** 2
                        + self.motor_mass * g * self._z + self.cwt_mass * g * self._yw_top
-                       + 0.5 * t_c ** 2 / kc + 0.5 * t_w ** 2 / kw)
+                       + 0.5 * t_c ** 2 / kc + 0.5 * t_w ** 2 / kw
+                       + (sum(w.energy() for w in self._waves) if self._waves else 0.0))

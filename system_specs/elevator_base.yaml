@@ -121,6 +121,9 @@ components:
       rope_EA: "= rope_EA"
       rope_density: "= rope_density"
       rope_beta: 1.0e-3             # (assumed) 1.5-3 % damping on the 5-8 Hz rope modes
+      rope_waves_to: 160.0          # ropes with mass: their longitudinal modes to 160 Hz
+                                    # (the analysed bands' top), the rest of their mass at
+                                    # their ends (39 Hz and up on Elevator 1's 43 m car side)
       hitch_stiffness: 2.0e6        # (assumed) rope fixation springs
       sheave_height: "= sheave_height"
       car_mass_total: "= car_mass + load"

@@ -345,23 +345,33 @@ def test_static_tilt_with_preload_and_clearance(tmp_path):
 
 
 def test_clearance_decouples_the_car_and_adds_impacts(tmp_path):
-    """Sliding shoes with 0.2 mm play on the lab rails: the top-left shoe is free (no force)
-    most of the time, the car follows the rails less (0.5-10 Hz of acc_x down) and strikes
-    them at the ends of the play (10-40 Hz up)."""
+    """Sliding shoes with 0.2 mm play on the lab rails: at the nominal rail scale the
+    top-left shoe is free (no force) most of the time and the car follows the rails less
+    (0.5-10 Hz of acc_x down); on rails twice as crooked it strikes them at the ends of the
+    play (10-40 Hz up). Each where it holds for rails within 3 % of that scale (measured
+    2026-12-21: 0.5-10 Hz at 0.01-0.49x of the springs' from 0.97 to 1.03 of the nominal
+    scale, whether the car touches or not; 10-40 Hz at 4.1-6.9x from 1.40 to 2.06 of it;
+    one configuration for both had flipped between 0.4x and 1.4x within 1 % of scale)."""
     rec = [{"variables": ["car.acc_x", "car.shoe_top_left_fx"], "interval": 0.001}]
-    bands = {}
-    lab = {"rail_file": str(SPECS / "rails" / "lab_rails.csv")}  # joints and steps
-    for name, extra in (("springs", lab), ("play", {**lab, "shoe_clearance_x": 2e-4})):
-        res, _ = run(tmp_path, f"play_{name}", components={"car": extra},
-                     experiment={"stop": 10.0}, record=rec)
-        w = _window(res, (5.0, 9.5))
-        f, p = welch(res["car.acc_x"][w], fs=1000.0, nperseg=1024)
-        bands[name] = [np.sqrt(p[(f > lo) & (f < hi)].sum()) for lo, hi in ((0.5, 10),
-                                                                              (10, 40))]
-        free = np.mean(res["car.shoe_top_left_fx"][w] == 0.0)
-        assert free == 0.0 if name == "springs" else free > 0.5
-    assert bands["play"][0] < 0.7 * bands["springs"][0]
-    assert bands["play"][1] > 1.2 * bands["springs"][1]
+    for scale in (1.0, 2.0):
+        bands, free = {}, {}
+        lab = {"rail_file": str(SPECS / "rails" / "lab_rails.csv"),  # joints and steps
+               "rail_scale_x": 0.7 * scale}
+        for name, extra in (("springs", lab), ("play", {**lab, "shoe_clearance_x": 2e-4})):
+            res, _ = run(tmp_path, f"play_{name}_{scale:g}", components={"car": extra},
+                         experiment={"stop": 10.0}, record=rec)
+            w = _window(res, (5.0, 9.5))
+            f, p = welch(res["car.acc_x"][w], fs=1000.0, nperseg=1024)
+            bands[name] = [np.sqrt(p[(f > lo) & (f < hi)].sum()) for lo, hi in ((0.5, 10),
+                                                                                  (10, 40))]
+            free[name] = np.mean(res["car.shoe_top_left_fx"][w] == 0.0)
+        assert free["springs"] == 0.0
+        if scale == 1.0:
+            assert free["play"] > 0.5
+            assert bands["play"][0] < 0.7 * bands["springs"][0]
+        else:
+            assert 0.0 < free["play"] < 1.0  # it leaves the rail and strikes it again
+            assert bands["play"][1] > 2.0 * bands["springs"][1]
 
 
 def test_static_brake_test_at_125_percent_load(tmp_path):

@@ -110,6 +110,20 @@ def test_common_random_numbers_give_the_same_noise(tmp_path, policy):
     assert not np.array_equal(a["car.acc_x"].to_numpy(), b["car.acc_x"].to_numpy())
 
 
+def test_each_direction_has_its_own_common_seeds(tmp_path):
+    """Common random numbers across cases, per direction: three repeats and two noise seeds
+    give the down rides seeds 5-7 (the first case also 8-9) and the up rides 10-12 (and
+    13-14), the same for every case."""
+    path = _study(tmp_path, "dirs", {"level": [SHORT], "tilted": [SHORT]},
+                  seeds={"policy": "common", "seed": 5, "repeats": 3, "noise": 2},
+                  directions=["down", "up"])
+    seeds = {}
+    for v in load_study(path).variants():
+        seeds.setdefault((v.case, v.direction), []).append(v.seed)
+    assert seeds == {("level", "down"): [5, 6, 7, 8, 9], ("level", "up"): [10, 11, 12, 13, 14],
+                     ("tilted", "down"): [5, 6, 7], ("tilted", "up"): [10, 11, 12]}
+
+
 def test_bad_study_specs_name_the_field(tmp_path):
     for doc, field in (({"bases": {}}, "bases"),
                        ({"bases": {"E1": "nowhere.yaml"}}, "bases.E1"),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from cosim.studies.report import judge, trends
@@ -100,3 +101,25 @@ def test_seeds_of_both_cases_pair_and_test_the_change():
         4.303 * 0.5 / 3 ** 0.5, rel=1e-3)  # the differences' sd at its 0.5 mg floor
     assert e3["verdict"] == "within noise" and e3["change_mg"] == pytest.approx(-3.0)
     assert e3["threshold_mg"] == pytest.approx(4.303 * 5.0 / 3 ** 0.5, rel=1e-3)
+
+
+def test_down_and_up_rides_are_pairs_of_their_own():
+    """Each direction has its own seeds (cosim.studies.spec): a trend pairs the rides by
+    (direction, seed), so three seeds down and three up are six pairs, t(0.975, 5) = 2.571;
+    a pair whose direction the other case lacks does not count."""
+    rows = []
+    for direction, seeds in (("down", (1, 2, 3)), ("up", (4, 5, 6))):
+        for seed in seeds:
+            d = {1: -2.0, 2: -4.0, 3: -3.0, 4: -3.5, 5: -2.5, 6: -3.0}[seed]
+            for case, x in (("default", 10.0 + seed), ("load_630", 10.0 + seed + d)):
+                rows.append({"base": "E1", "case": case, "seed": seed, "direction": direction,
+                             "status": "ok", "p2p_acc_x_constant_speed_mg": x,
+                             "p2p_acc_y_constant_speed_mg": 5.0,
+                             "p2p_acc_z_constant_speed_mg": 20.0})
+    rows.append({**rows[-1], "seed": 7})  # load_630 up on seed 7: the default lacks it
+    got = next(r for r in trends(pd.DataFrame(rows))
+               if r["trend"].startswith("more load") and r["axis"] == "acc_x")
+    diffs = [-2.0, -4.0, -3.0, -3.5, -2.5, -3.0]
+    sd = float(np.std(diffs, ddof=1))
+    assert got["seeds"] == 6 and got["change_mg"] == pytest.approx(np.mean(diffs))
+    assert got["threshold_mg"] == pytest.approx(2.5706 * max(sd, 0.5) / 6 ** 0.5, rel=1e-4)

@@ -4,7 +4,9 @@ the thesis' figure, ours, the seeds' spread, and whether they agree.
 
 Agreement is judged by size, not only by sign. Where both cases of a trend ran with the
 same two seeds or more (`seeds.repeats`, common random numbers: seed s of either case has
-the same noise), the change is the mean over the seeds of the paired differences, and it
+the same noise), the change is the mean over the seeds of the paired differences (a pair:
+both cases' rides in one direction on one seed; each direction has its own seeds, so the
+down and the up rides are independent samples of the trend), and it
 counts when a paired t-test finds it at 95 % (|mean| > t(0.975, n - 1) sd / sqrt(n), the
 differences' sd at least 0.5 mg): the spread of the trend itself, which common random
 numbers keep far below the level's. Otherwise (one seed a case) the seeds' spread is the
@@ -22,7 +24,7 @@ when:
 - `unchanged`: the change does not count;
 - `least` ("least vertical p2p at 50 % balance"): the case is below every other case of its
   group by more than the spread.
-Down runs, the thesis' default, are used.
+Down and up runs are both used: the thesis' statements name no direction.
 """
 
 from __future__ import annotations
@@ -38,15 +40,15 @@ SIZE = 1.5  # a size agrees within this factor of the thesis' figure (issue #23'
 
 
 def _seeds(table, base: str, case: str, axis: str, phases=("constant_speed",)
-           ) -> dict[int, float]:
-    """The case's max p2p (mg) per seed, down runs."""
+           ) -> dict[tuple[str, int], float]:
+    """The case's max p2p (mg) per (direction, seed), down runs first."""
     rows = table[(table["base"] == base) & (table["case"] == case)
-                 & (table["direction"] == "down") & (table["status"] == "ok")]
+                 & (table["status"] == "ok")]
     cols = [f"p2p_{axis}_{p}_mg" for p in phases if f"p2p_{axis}_{p}_mg" in table]
     if rows.empty or not cols:
         return {}
-    return {int(r["seed"]): float(np.nanmax([r[c] for c in cols]))
-            for _, r in rows.sort_values("seed").iterrows()}
+    return {(str(r["direction"]), int(r["seed"])): float(np.nanmax([r[c] for c in cols]))
+            for _, r in rows.sort_values(["direction", "seed"]).iterrows()}
 
 
 def _p2p(table, base: str, case: str, axis: str, phases=("constant_speed",)) -> float | None:
@@ -54,11 +56,10 @@ def _p2p(table, base: str, case: str, axis: str, phases=("constant_speed",)) -> 
     return next(iter(by_seed.values())) if by_seed else None  # the common seed
 
 
-def _paired(a: dict[int, float], b: dict[int, float], level_sd: float
-            ) -> tuple[float, float, float, int]:
-    """(before, after, threshold, seeds): the means over the seeds both cases ran and the
-    change a paired t-test needs at 95 %; with fewer than two such seeds, the first seed's
-    values and twice the level's spread."""
+def _paired(a: dict, b: dict, level_sd: float) -> tuple[float, float, float, int]:
+    """(before, after, threshold, pairs): the means over the (direction, seed) pairs both
+    cases ran and the change a paired t-test needs at 95 %; with fewer than two such pairs,
+    the first pair's values and twice the level's spread."""
     from scipy.stats import t as student
 
     common = sorted(set(a) & set(b))
@@ -233,7 +234,7 @@ def study_report(out: Path, figures: bool = True) -> list[dict]:
     table = pd.read_parquet(out / "results.parquet")
     rows = trends(table)
     (out / "trends.json").write_text(json.dumps(rows, indent=1), encoding="utf-8")
-    md = ["| trend | elevator | axis | p2p from | p2p to | change | counts beyond | seeds | "
+    md = ["| trend | elevator | axis | p2p from | p2p to | change | counts beyond | pairs | "
           "thesis | ours | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     md += [f"| {r['trend']} | {r['elevator']} | {r['axis']} | {r['p2p_from_mg']:.1f} | "
            f"{r['p2p_to_mg']:.1f} | {r['change_mg']:+.1f} | {r['threshold_mg']:.1f} | "
@@ -241,7 +242,8 @@ def study_report(out: Path, figures: bool = True) -> list[dict]:
     agree = sum(r["verdict"] == "agree" for r in rows)
     md += ["", f"{agree} of {len(rows)} rows agree (size within {SIZE}x of the thesis' figure "
            "where it gives one, and beyond the seeds' spread: a paired t-test at 95 % over "
-           "the seeds both cases ran, or twice the level's spread with one seed)."]
+           "the (direction, seed) pairs both cases ran, or twice the level's spread with one "
+           "seed)."]
     (out / "trends.md").write_text("\n".join(md) + "\n", encoding="utf-8")
     if figures and "p2p_acc_z_constant_speed_mg" in table:
         bar_charts(table, out)

@@ -95,8 +95,14 @@ class Study:
                                   self.case_directions else self.directions):
                     ride, stop = ride_sets(spec_case, direction, sets)
                     first = case == next(iter(self.cases))
+                    # common: every case's rep-th ride in a direction has one seed; each
+                    # direction its own seeds (a down and an up ride on the same noise
+                    # share it in time: their paired changes correlated 0.67-0.91 across
+                    # seeds, thesis_table5 2026-12-21), so the up rides are new samples
+                    shift = (self.directions.index(direction) * (self.repeats + self.noise)
+                             if direction in self.directions else 0)
                     for rep in range(self.repeats + (self.noise if first else 0)):
-                        seed = (self.seed + rep if self.policy == "common"
+                        seed = (self.seed + shift + rep if self.policy == "common"
                                 else int(np.random.SeedSequence([self.seed, index, rep])
                                          .generate_state(1)[0] % 2**31))
                         vid = f"{base}__{case}__{direction}__s{seed}"

@@ -39,7 +39,7 @@ import math
 
 from elevator_fmu_kit import CosimSlave
 from elevator_fmu_kit.noise import WhiteNoise, rolling_gain
-from elevator_fmu_kit.ropes import RopeModes
+from elevator_fmu_kit.ropes import LENGTH_TOL, RopeModes
 
 
 class elevator_hoisting(CosimSlave):
@@ -278,8 +278,9 @@ class elevator_hoisting(CosimSlave):
         waves = self._waves
         if waves is not None:  # the ropes' mass: modes for this step's lengths
             wc, ww = waves
-            wc.set_length(R * (hs - y_b0), h)
-            ww.set_length(R * (hs - yw), h)
+            for side, length in ((wc, R * (hs - y_b0)), (ww, R * (hs - yw))):
+                if abs(length - side.length) > LENGTH_TOL * length or side.h != h:
+                    side.set_length(length, h)  # (it keeps the modes within its tolerance)
             acc_b = (v_b - self._vb_last) / dt  # the car pulleys' acceleration, last step's
         fa_c = fa_w = fb_c = fb_w = 0.0
         for i in range(n):

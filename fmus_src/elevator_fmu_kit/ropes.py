@@ -170,5 +170,7 @@ class RopeModes:
 
     def energy(self) -> float:
         """The modes' energy (J): kinetic and strain."""
-        return sum(0.5 * mi * (vi * vi + wi * wi * qi * qi)
-                   for qi, vi, wi, mi in zip(self.q, self.v, self.w, self.m))
+        e = 0.0
+        for qi, vi, wi, mi in zip(self.q, self.v, self.w, self.m):
+            e += mi * (vi * vi + wi * wi * qi * qi)
+        return 0.5 * e

@@ -115,7 +115,8 @@ components:
       sheave_inertia: "= sheave_inertia"
       motor_mass: 250.0             # (assumed) stationary parts on the bed plate
       mount_stiffness: 4.8e6        # (derived) with the ropes' share, the mount mode is
-                                    # 23-25 Hz along the shaft (thesis 3.2: 24.63 Hz)
+                                    # 23-25 Hz along the shaft (thesis 3.2: 24.63 Hz) with
+                                    # massless ropes; their mass takes it to 22.5 Hz
       mount_damping: 3.5e3          # (assumed) about 5 % of critical
       n_ropes: "= n_ropes"
       rope_EA: "= rope_EA"

@@ -15,6 +15,7 @@ import pytest
 from fmpy import simulate_fmu
 from scipy.optimize import brentq
 from scipy.signal import welch
+from vertical_linear import rod_stiffness
 
 from cosim.fmi.build import build_all
 
@@ -49,28 +50,17 @@ def _spectrum(fmu, waves_to: float) -> tuple[np.ndarray, np.ndarray]:
 def _closed_form_roots(lo: float, hi: float) -> list[float]:
     """Roots (Hz) of the motor's dynamic stiffness: its mount, the car-side path (a rod
     fixed at its hitch; the held pulley lets the rope slide) and the counterweight-side
-    path (rod, the counterweight's pulley at its middle, hitch fixed)."""
-    ea, c = N_ROPES * EA, np.sqrt(EA / RHO)
+    path (a rod, the counterweight's pulley at its middle, on its mass), each from the wave
+    equation (`vertical_linear.rod_stiffness`, undamped, rigid hitch)."""
+    rope = (N_ROPES * EA, N_ROPES * RHO, 1e12, 0.0, 2)
     l_car = 2.0 * (H_SHEAVE - (CAR - BEAM))
     l_cwt = 2.0 * (H_SHEAVE - (CWT_AT_BOTTOM - CAR + CWT_TOP))
 
-    def k_car(w):  # u = z (cos kx - cot kL sin kx): the tension at the sheave per lift
-        k = w / c
-        return ea * k / np.tan(k * l_car)
-
-    def k_cwt(w):  # u1 on [0, L/2], u2 on [L/2, L]; u2(L) = 0; at the pulley the rope
-        k, h = w / c, l_cwt / 2  # slides (u1 - u2 = 2 y, tension continuous) and
-        cs, sn = np.cos(k * h), np.sin(k * h)  # -M w^2 y = 2 N(L/2), N = -EA u'
-        a = np.array([[1, 0, 0, 0, 0],
-                      [0, 0, np.cos(k * l_cwt), np.sin(k * l_cwt), 0],
-                      [cs, sn, -cs, -sn, -2.0],
-                      [-sn, cs, sn, -cs, 0],
-                      [-2 * ea * k * sn, 2 * ea * k * cs, 0, 0, -M_CWT * w * w]])
-        b1 = np.linalg.solve(a, [1.0, 0, 0, 0, 0])[1]
-        return -ea * k * b1  # N(0) = -EA u1'(0)
-
     def d(w):
-        return K_MOUNT - M_MOTOR * w * w + k_car(w) + k_cwt(w)
+        k_car = rod_stiffness(w, l_car, *rope)[0, 0]  # the car's pulley held: y = 0
+        kw = rod_stiffness(w, l_cwt, *rope)  # the counterweight free on its pulley
+        k_cwt = kw[0, 0] - kw[0, 1] * kw[1, 0] / (kw[1, 1] - M_CWT * w * w)
+        return (K_MOUNT - M_MOTOR * w * w + k_car + k_cwt).real
 
     ws = 2 * np.pi * np.linspace(lo, hi, 20000)
     vals = np.array([d(w) for w in ws])

@@ -26,6 +26,44 @@ from cosim import load_spec
 DOFS = ("theta", "mount", "sling", "body", "floor", "cwt")
 
 
+def rod_stiffness(w: float, length: float, ea0: float, rho: float, k_h0: float, beta: float,
+                  roping: int) -> np.ndarray:
+    """Dynamic stiffness [[a, a], [a, y], [y, a], [y, y]] of a side's rope (a rod over its
+    path of `length`, the body's pulleys a jump of 2 y, the hitch spring k_h0 at its end,
+    EA and k_h times (1 + i w beta)) at w rad/s: the forces on the sheave end (along a) and
+    on the body, negated, per unit a and y."""
+    ea, k_h = ea0 * (1 + 1j * w * beta), k_h0 * (1 + 1j * w * beta)
+    k = w * np.sqrt(rho / ea)
+    fall = length / roping
+    cuts = [(2 * p - 1) * fall for p in range(1, roping // 2 + 1)]  # the body's pulleys
+    n = len(cuts) + 1  # segments, u_j = A_j cos ks + B_j sin ks, N = -EA u'
+    out = np.zeros((2, 2), dtype=complex)
+    for col, (a, y) in enumerate(((1.0, 0.0), (0.0, 1.0))):
+        m = np.zeros((2 * n, 2 * n), dtype=complex)
+        rhs = np.zeros(2 * n, dtype=complex)
+        m[0, :2], rhs[0] = (1.0, 0.0), a  # u_1(0) = a
+        for j, s in enumerate(cuts):  # jump 2 y, tension continuous
+            c, sn = np.cos(k * s), np.sin(k * s)
+            m[1 + 2 * j, 2 * j:2 * j + 4] = (c, sn, -c, -sn)
+            rhs[1 + 2 * j] = 2 * y
+            m[2 + 2 * j, 2 * j:2 * j + 4] = (-sn, c, sn, -c)
+        c, sn = np.cos(k * length), np.sin(k * length)
+        # the end on its hitch spring: -EA u'(L) = k_h (u(L) - y on the body if odd)
+        m[-1, -2:] = (ea * k * sn - k_h * c, -ea * k * c - k_h * sn)
+        rhs[-1] = -k_h * y if roping % 2 else 0.0
+        coef = np.linalg.solve(m, rhs)
+        f_a = ea * k * coef[1]  # -N(0) = EA u'(0)
+
+        def tension(j, s, cf=coef):  # N = -EA u' of segment j at s
+            return -ea * k * (-cf[2 * j] * np.sin(k * s) + cf[2 * j + 1] * np.cos(k * s))
+
+        f_b = sum(2 * tension(j, s) for j, s in enumerate(cuts))
+        if roping % 2:
+            f_b += tension(n - 1, length)
+        out[:, col] = (-f_a, -f_b)
+    return out
+
+
 class VerticalChain:
     def __init__(self, spec_path, car_position: float, sets: dict | None = None,
                  braked: bool = False):
@@ -89,39 +127,8 @@ class VerticalChain:
         self.K, self.C = K, C
 
     def _rod(self, w: float, length: float) -> np.ndarray:
-        """Dynamic stiffness [[a, a], [a, y], [y, a], [y, y]] of one side's rope at w rad/s:
-        the forces on the sheave end (along a) and on the body, negated, per unit a and y."""
-        ea0, rho, k_h0, beta, roping = self._rope
-        ea, k_h = ea0 * (1 + 1j * w * beta), k_h0 * (1 + 1j * w * beta)
-        k = w * np.sqrt(rho / ea)
-        fall = length / roping
-        cuts = [(2 * p - 1) * fall for p in range(1, roping // 2 + 1)]  # the body's pulleys
-        n = len(cuts) + 1  # segments, u_j = A_j cos ks + B_j sin ks, N = -EA u'
-        out = np.zeros((2, 2), dtype=complex)
-        for col, (a, y) in enumerate(((1.0, 0.0), (0.0, 1.0))):
-            m = np.zeros((2 * n, 2 * n), dtype=complex)
-            rhs = np.zeros(2 * n, dtype=complex)
-            m[0, :2], rhs[0] = (1.0, 0.0), a  # u_1(0) = a
-            for j, s in enumerate(cuts):  # jump 2 y, tension continuous
-                c, sn = np.cos(k * s), np.sin(k * s)
-                m[1 + 2 * j, 2 * j:2 * j + 4] = (c, sn, -c, -sn)
-                rhs[1 + 2 * j] = 2 * y
-                m[2 + 2 * j, 2 * j:2 * j + 4] = (-sn, c, sn, -c)
-            c, sn = np.cos(k * length), np.sin(k * length)
-            # the end on its hitch spring: -EA u'(L) = k_h (u(L) - y on the body if odd)
-            m[-1, -2:] = (ea * k * sn - k_h * c, -ea * k * c - k_h * sn)
-            rhs[-1] = -k_h * y if roping % 2 else 0.0
-            coef = np.linalg.solve(m, rhs)
-            f_a = ea * k * coef[1]  # -N(0) = EA u'(0)
-
-            def tension(j, s, cf=coef):  # N = -EA u' of segment j at s
-                return -ea * k * (-cf[2 * j] * np.sin(k * s) + cf[2 * j + 1] * np.cos(k * s))
-
-            f_b = sum(2 * tension(j, s) for j, s in enumerate(cuts))
-            if roping % 2:
-                f_b += tension(n - 1, length)
-            out[:, col] = (-f_a, -f_b)
-        return out
+        """One side's rope at w rad/s (`rod_stiffness` with this chain's rope)."""
+        return rod_stiffness(w, length, *self._rope)
 
     def response(self, f: float, force: np.ndarray) -> np.ndarray:
         """Complex displacement amplitudes of the dofs for a harmonic load at f Hz."""

@@ -30,7 +30,8 @@ def lateral(spec: str, out: Path, overrides: list[str], stop: float) -> dict[str
     return {a: round(vib[a]["constant_speed"]["max_p2p_mg"], 2) for a in ("acc_x", "acc_y")}
 
 
-QUIET = ["car.noise_psd=0", "car.noise_psd_x=0", "car.noise_psd_y=0", "hoisting.noise_psd=0"]
+QUIET = ["car.noise_psd=0", "car.noise_psd_x=0", "car.noise_psd_y=0", "car.roughness_psd_x=0",
+         "car.roughness_psd_y=0", "hoisting.noise_psd=0"]
 
 
 def main() -> None:

@@ -8,7 +8,8 @@ the car body is floor_frequency: k_f = mu (2 pi f)^2, mu = m_f m_b / (m_f + m_b)
 The sling takes the rope force and the cable and chain weight (inputs), the buffer force and
 the safety gear's friction; the car body takes load changes and white noise (its PSDs hold
 at noise_speed and go as (|v| / noise_speed)^noise_speed_exponent when noise_speed > 0: a
-rolling excitation, still at rest; stationary otherwise). Being linear,
+rolling excitation, still at rest; stationary otherwise); laterally the rails' surface
+roughness under the four shoes adds to it through their contact stiffness. Being linear,
 the system is stepped exactly for inputs held over each internal step (matrix exponential,
 computed once, again only when the load changes); the gear's friction sticks when the force
 that would stop the sling is within its capacity.
@@ -71,6 +72,10 @@ class elevator_car(CosimSlave):
         r("noise_psd", "parameter", "N2/Hz", 0.0, "white vertical force on the car body")
         r("noise_psd_x", "parameter", "N2/Hz", 0.0, "white force on the car body in x")
         r("noise_psd_y", "parameter", "N2/Hz", 0.0, "white force on the car body in y")
+        r("roughness_psd_x", "parameter", "m2/Hz", 0.0, "rail surface roughness each shoe's "
+          "x contact runs over (white to the noise grid): through the contact, 4 kx^2 of it "
+          "adds to noise_psd_x")
+        r("roughness_psd_y", "parameter", "m2/Hz", 0.0, "as roughness_psd_x, in y (shoe_ky)")
         r("noise_speed", "parameter", "m/s", 0.0, "car speed at which the noise PSDs hold; "
           "they follow (|v| / noise_speed) ** noise_speed_exponent (<= 0: stationary)")
         r("noise_speed_exponent", "parameter", "1", 3.0, "n - 1 for a roughness of PSD k^-n")
@@ -236,8 +241,13 @@ class elevator_car(CosimSlave):
         self._discretise_lateral()
         ms, mb, mf = self._masses()
         self._w0 = (ms + mb + mf) * self.gravity  # static rope force minus cable weight
-        self._noise = WhiteNoise(self.seed, [self.noise_psd, self.noise_psd_x,
-                                             self.noise_psd_y], self.noise_dt)
+        # the rails' surface roughness reaches the car through each shoe's contact spring:
+        # four contacts an axis, independent, their forces k r summed on the body, so the
+        # stiffer contact passes more of it (sliding shoes' 325 N/mm in x, 175 N/mm in y)
+        rough_x = (2.0 * self.shoe_kx) ** 2 * self.roughness_psd_x
+        rough_y = (2.0 * self.shoe_ky) ** 2 * self.roughness_psd_y
+        self._noise = WhiteNoise(self.seed, [self.noise_psd, self.noise_psd_x + rough_x,
+                                             self.noise_psd_y + rough_y], self.noise_dt)
         self._rails = Rails(self.resource_file(self.rail_file), self.rail_scale_x,
                             self.rail_scale_y, bool(self.rail_average))
         if self.rail_step:

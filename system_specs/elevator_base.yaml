@@ -166,8 +166,15 @@ components:
       # spatial PSD k^-n excites a fixed frequency as v^(n-1); rail roughness: k^-4), so a
       # parked car is still (the thesis check: below 5 mg)
       noise_psd: 1.5                # (assumed) vertical; about 30 mg p2p at 1 m/s with the motor's
-      noise_psd_x: 2.0              # (assumed) lateral: with the rails below, about the
-      noise_psd_y: 2.0              #   thesis' lateral level at 1 m/s (the rails give 2-3 mg)
+      noise_psd_x: 0.0              # laterally the roughness below, through the shoes
+      noise_psd_y: 0.0
+      # (assumed) the rails' surface roughness under each shoe, white to 500 Hz at 1 m/s: 8e-12
+      # m²/Hz is 2 N²/Hz on the body through four rollers of 250 N/mm, about the thesis'
+      # lateral level at 1 m/s with the rails below (they give 2-3 mg); through the sliding
+      # shoes' 325 / 175 N/mm it is 1.69 / 0.49 of that (thesis 4.1.3: sliding x higher, y
+      # lower, by their stiffness)
+      roughness_psd_x: 8.0e-12
+      roughness_psd_y: 8.0e-12
       noise_speed: 1.0              # (assumed) see above
       # lateral: the rigid car on four guide shoes, 2.5 m apart (thesis 3.2)
       inertia_x: "= 770.0 * (car_mass + load) / 840.0"   # (assumed) a 3 m x 1.4 m body

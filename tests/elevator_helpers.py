@@ -10,7 +10,8 @@ import yaml
 from cosim import read_results, simulate
 
 SPECS = Path(__file__).resolve().parent.parent / "system_specs"
-QUIET = {"car": {"noise_psd": 0.0, "noise_psd_x": 0.0, "noise_psd_y": 0.0},
+QUIET = {"car": {"noise_psd": 0.0, "noise_psd_x": 0.0, "noise_psd_y": 0.0,
+                  "roughness_psd_x": 0.0, "roughness_psd_y": 0.0},
          "hoisting": {"noise_psd": 0.0}}
 STRAIGHT = {"rail_file": ""}  # car parameter: rails without misalignment
 

@@ -2,7 +2,8 @@
 them (`cosim.studies`: a ride top to bottom, max p2p at constant speed, thesis filters):
 the speed trends by size (the issue's rule: within a factor 1.5 of the thesis' figure) and
 the load trend by sign, each as the mean of the two seeds' paired changes (common random
-numbers: seed s of either variant has the same noise)."""
+numbers: seed s of either variant has the same noise); roller against sliding shoes (4.1.3,
+Elevator 2: the same car on sliding shoes) by sign, and its lateral mechanism by size."""
 
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ from elevator_helpers import SPECS
 SEEDS = (1, 2)
 VARIANTS = {"default": {}, "speed_0.63": {"constants.speed": 0.63},
             "speed_1.75": {"constants.speed": 1.75, "constants.motor_version": 2},
-            "load_630": {"constants.load": 630}}
+            "load_630": {"constants.load": 630}, "sliding": "elevator2.yaml"}
+BAND = (40.0, 100.0)  # Hz: above the car's guided modes (5-12 Hz), below its floor mode
 
 
 @pytest.fixture(scope="module")
@@ -22,23 +24,34 @@ def p2p():
 
 
 def measure() -> dict[str, dict[int, dict[str, float]]]:
-    """variant -> seed -> {axis: max p2p at constant speed, mg}."""
+    """variant -> seed -> {axis: max p2p at constant speed, mg; "rms_x", "rms_y": the lateral
+    accelerations' RMS in BAND at constant speed}."""
+    from scipy.signal import welch
+
     from cosim.master.run import simulate_in_memory
+    from cosim.rides.analysis import kinematics
     from cosim.rides.recording import ride_of
     from cosim.spec.load import load_spec
     from cosim.studies.runner import measures_of
     from cosim.studies.spec import ride_sets
 
-    base = SPECS / "elevator1.yaml"
     out: dict[str, dict[int, dict[str, float]]] = {}
     for name, sets in VARIANTS.items():
+        base = SPECS / (sets if isinstance(sets, str) else "elevator1.yaml")
+        sets = {} if isinstance(sets, str) else sets
         ride, stop = ride_sets(load_spec(base, sets), "down", sets)
         for seed in SEEDS:
             res, _ = simulate_in_memory(base, overrides={**sets, **ride}, stop_time=stop,
                                         seed=seed)
-            m = measures_of(ride_of(res), ["p2p"])
-            out.setdefault(name, {})[seed] = {a: m[f"p2p_acc_{a}_constant_speed_mg"]
-                                              for a in "xyz"}
+            r = ride_of(res)
+            m = measures_of(r, ["p2p"])
+            got = out.setdefault(name, {})[seed] = {a: m[f"p2p_acc_{a}_constant_speed_mg"]
+                                                    for a in "xyz"}
+            t0, t1 = kinematics(r)["phases"]["constant_speed"]
+            for a in "xy":
+                f, p = welch(r.channels[f"acc_{a}"][(r.t > t0) & (r.t < t1)], fs=r.fs,
+                             nperseg=1024)
+                got[f"rms_{a}"] = float(np.sqrt(np.sum(p[(f >= BAND[0]) & (f < BAND[1])])))
     return out
 
 
@@ -66,3 +79,20 @@ def test_more_load_falls_in_every_axis(p2p):
     for axis, d in change.items():
         assert np.mean(d) < 0.0, (axis, d)
     assert -np.mean(change["z"]) > abs(change["z"][0] - change["z"][1]), change["z"]
+
+
+def test_sliding_shoes_pass_the_rails_roughness_by_their_stiffness(p2p):
+    """Roller (Elevator 1) -> sliding shoes (Elevator 2), 4.1.3: y and z lower on each seed
+    (the thesis: by the softer y contact, 175 against 250 N/mm, and the stiffer floor, 96
+    against 87 Hz). x higher is the thesis' too, by the stiffer x contact (325 N/mm); the max
+    p2p's seed-to-seed spread (3 mg on the study's six rides) is as large as that change, so
+    its mechanism is checked instead: above the guided modes the car follows the shoes'
+    forces as a mass (a = F / m), and the roughness' force through a contact goes as its
+    stiffness, so the lateral RMS in 40-100 Hz is in the ratio of the stiffnesses (1.30 in x,
+    0.70 in y; 2 % allowed for the modes' (f_n / f)^2 tail and the rails' share)."""
+    for s in SEEDS:
+        for axis in "yz":
+            assert p2p["sliding"][s][axis] < p2p["default"][s][axis], (s, axis)
+        for axis, k in (("x", 325.0 / 250.0), ("y", 175.0 / 250.0)):
+            ratio = p2p["sliding"][s][f"rms_{axis}"] / p2p["default"][s][f"rms_{axis}"]
+            assert ratio == pytest.approx(k, rel=0.02), (s, axis, ratio)

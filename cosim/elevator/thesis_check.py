@@ -35,7 +35,8 @@ from cosim.spec.load import load_spec
 # are measured and not the noise
 LINES = {"drive.ripple_supply": 15, "drive.ripple_supply2": 8, "drive.ripple_slot": 10,
          "hoisting.sheave_eccentricity_h": 3e-4, "car.flat_roller_depth": 2e-4,
-         "car.noise_psd": 0, "car.noise_psd_x": 0, "car.noise_psd_y": 0, "hoisting.noise_psd": 0}
+         "car.noise_psd": 0, "car.noise_psd_x": 0, "car.noise_psd_y": 0, "car.roughness_psd_x": 0,
+         "car.roughness_psd_y": 0, "hoisting.noise_psd": 0}
 ONE_PAD, FULL = {"safety.brake2_torque": 0}, {"constants.load": 630}
 RUNS = {  # name: (spec, overrides, stop time or None)
     "sag_bounce": ("loadcases/sag_bounce.yaml", {}, None),

@@ -191,10 +191,14 @@ def trends(table) -> list[dict]:
             add("acceleration 0.5 -> 0.3 m/s²: acceleration-phase peak falls", base, "acc_z",
                 "default", "acceleration_0.3", "delta", ACCEL_PEAK[base],
                 f"{ACCEL_PEAK[base]:+g} mg (4.2)", phases=ACCEL)
-    for base_r, base_s in (("E1", "E2"), ("E3", "E4")):  # 4.1.3: same platform, shoes differ
+    # 4.1.3: same platform, shoes differ. The thesis compares Elevators 1 and 2; its x and y
+    # follow the shoes' stiffness (325 / 175 N/mm against 250), which Elevators 3 and 4 share,
+    # its z the floor's (96 Hz on the sliding car against 87), which they reverse (81 against
+    # 94 Hz): there the thesis' reason asks the opposite, so z is judged on 1 -> 2 only
+    for base_r, base_s in (("E1", "E2"), ("E3", "E4")):
         for axis, sign, words in (("acc_x", 1, "sliding x higher"),
                                   ("acc_y", -1, "sliding y lower"),
-                                  ("acc_z", -1, "sliding z lower")):
+                                  ("acc_z", -1, "sliding z lower"))[:3 if base_r == "E1" else 2]:
             add("roller -> sliding shoes (4.1.3)", base_r, axis, "default", "default",
                 "sign", sign, f"{words} (4.1.3)", base_b=base_s,
                 label=f"{base_r} -> {base_s}")

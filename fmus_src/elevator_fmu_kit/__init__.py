@@ -147,3 +147,10 @@ def _add_dependencies(root, deps: dict[str, tuple[str, ...]]) -> None:
     for unknown in outputs.findall("Unknown"):
         name = names[int(unknown.get("index"))]
         unknown.set("dependencies", " ".join(str(index[d]) for d in deps.get(name, ())))
+
+
+# Every module of the kit, loaded with the package: a host keeps the package of the first of
+# our FMUs it loads (one sys.modules), and once that FMU's unpacked folder is gone (fmpy's
+# simulate_fmu removes it) an FMU loaded after it could not find a module the first never
+# imported (the hoisting's ropes after the car: "No module named 'elevator_fmu_kit.ropes'").
+from elevator_fmu_kit import guides, linear, noise, rails, ropes  # noqa: E402,F401

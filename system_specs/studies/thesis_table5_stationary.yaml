@@ -10,3 +10,5 @@ sets:
   - car.rail_file=path:../rails/lab_rails.csv
   - car.noise_psd_x=0.5
   - car.noise_psd_y=0.5
+  - car.roughness_psd_x=0.0
+  - car.roughness_psd_y=0.0

@@ -100,7 +100,7 @@ effects:
     what: The bed-plate / motor mount is stiffer or softer (shifts the ~24 Hz mode).
     status: in the FMUs
     parameters:
-      hoisting.mount_stiffness: {unit: N/m, neutral: 4.8e6, bounds: [1.0e6, 2.0e7]}
+      hoisting.mount_stiffness: {unit: N/m, neutral: 5.6e6, bounds: [1.0e6, 2.0e7]}
     signature: the acc_z peak near 24 Hz moves as the square root of the stiffness
     observability: acc_z, any run
     confusable: {}

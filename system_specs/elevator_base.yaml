@@ -28,7 +28,9 @@ constants:
   cwt_mass: "= car_mass + balance * rated_load"
   # ropes, cable, chain
   n_ropes: 4.0                  # (thesis 4.2)
-  rope_EA: 2.6e6                # (assumed) 8 mm steel rope: 26 mm² metallic, E ≈ 100 GPa
+  # (calibrated, thesis 4.3.1: sag 2.24 mm with 89 kg) 8 mm rope, 26 mm² metallic: 83 GPa,
+  # within a stranded rope's 65-100 GPa on its metallic area (2.6e6, 100 GPa, gave 1.91 mm)
+  rope_EA: 2.15e6
   rope_density: 0.23            # (assumed) 8 mm steel rope, kg/m
   tc_density: 0.435             # (thesis 4.2) travelling cable
   chain_density: 0.0            # (thesis 4.2) no compensation chain
@@ -114,9 +116,9 @@ components:
       roping: "= roping"
       sheave_inertia: "= sheave_inertia"
       motor_mass: 250.0             # (assumed) stationary parts on the bed plate
-      mount_stiffness: 4.8e6        # (derived) with the ropes' share, the mount mode is
-                                    # 23-25 Hz along the shaft (thesis 3.2: 24.63 Hz) with
-                                    # massless ropes; their mass takes it to 22.5 Hz
+      mount_stiffness: 5.6e6        # (derived) with the ropes' share and mass, the mount
+                                    # mode at 24 Hz (thesis 3.2: 24.63 Hz in FE, 24 Hz seen;
+                                    # the thesis check's 23.9 Hz; 4.8e6 gave 22.5 Hz)
       mount_damping: 3.5e3          # (assumed) about 5 % of critical
       n_ropes: "= n_ropes"
       rope_EA: "= rope_EA"

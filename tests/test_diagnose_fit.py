@@ -106,7 +106,7 @@ def test_a_mode_whose_gap_lies_across_neutral_is_probed_on_that_side():
 
 
 def test_an_effect_of_one_parameter_is_probed_towards_its_bound_with_more_room():
-    """Rope stiffness (1 in 0.4..1.5) and the mount's (4.8e6 in 1e6..2e7) have more room
+    """Rope stiffness (1 in 0.4..1.5) and the mount's (5.6e6 in 1e6..2e7) have more room
     below as ratios: probed softer; the balance (1/3 in 0.2..0.6) above; an effect of two
     parameters (the floor mode) towards its upper bounds, its second probe sign-flipped."""
     from cosim.diagnosis.catalogue import effects_from, load_catalogue
@@ -115,7 +115,7 @@ def test_an_effect_of_one_parameter_is_probed_towards_its_bound_with_more_room()
     spec = load_spec(Path(__file__).resolve().parent.parent / "system_specs" / "elevator1.yaml")
     probes = {e.name: e.sets(1.0) for e in effects_from(load_catalogue(), spec, set(), {})}
     assert probes["rope_stiffness"] == {"hoisting.rope_factor": pytest.approx(0.85)}
-    assert probes["motor_mount_stiffness"]["hoisting.mount_stiffness"] == pytest.approx(3.85e6)
+    assert probes["motor_mount_stiffness"]["hoisting.mount_stiffness"] == pytest.approx(4.45e6)
     assert probes["counterweight_mass"]["constants.balance"] == pytest.approx(0.4)
     assert probes["floor_mode"]["car.floor_frequency"] == pytest.approx(95.25)
 

@@ -187,7 +187,7 @@ def test_rope_stiffness_moves_the_car_mode_as_the_linear_model(tmp_path):
     """Car let go 3 mm from equilibrium with the brake holding: it rings at the car-on-ropes
     mode; rope factor 0.6 lowers it by what the linear model predicts (not sqrt(0.6): the
     hitch springs are in series), each within 1 %."""
-    freqs = {}
+    freqs, predicted = {}, {}
     for factor in (1.0, 0.6):
         res, _ = run(tmp_path, f"rope_{factor}", experiment={"stop": 4.0},
                      components={"controller": STANDSTILL,
@@ -197,10 +197,12 @@ def test_rope_stiffness_moves_the_car_mode_as_the_linear_model(tmp_path):
         t, x = sampled(res, "car.position")
         modes = VerticalChain(E1, 18.0, {"hoisting.rope_factor": factor}, braked=True).modes()
         freqs[factor] = _peak(t[t > 0.1], x[t > 0.1], 2.0, 9.0)
-        predicted = modes[np.argmin(np.abs(modes - freqs[factor]))]
-        assert 4.0 < predicted < 9.0
-        assert freqs[factor] == pytest.approx(predicted, rel=0.01)
-    assert freqs[0.6] / freqs[1.0] == pytest.approx(0.892, abs=0.01)
+        predicted[factor] = modes[np.argmin(np.abs(modes - freqs[factor]))]
+        assert 4.0 < predicted[factor] < 9.0
+        assert freqs[factor] == pytest.approx(predicted[factor], rel=0.01)
+    ratio = predicted[0.6] / predicted[1.0]  # 0.88 on Elevator 1's ropes and hitches
+    assert freqs[0.6] / freqs[1.0] == pytest.approx(ratio, abs=0.01)
+    assert ratio > math.sqrt(0.6) + 0.05  # the hitches in series
 
 
 def test_mount_and_floor_modes_move_as_the_linear_model(tmp_path):

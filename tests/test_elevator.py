@@ -14,7 +14,7 @@ from cosim import load_spec
 from cosim.rides.signal import ride_summary
 
 G = 9.81
-E1 = dict(car=760.0, load=80.0, cwt=970.0, r=0.17, R=2.0, n=4, EA=2.6e6, hitch=2.0e6,
+E1 = dict(car=760.0, load=80.0, cwt=970.0, r=0.17, R=2.0, n=4, EA=2.15e6, hitch=2.0e6,
           pads=4.0e6, sheave=21.6, beam=0.4, rho=0.23)
 SHEAVE_J = load_spec(SPECS / "elevator1.yaml").constants["sheave_inertia"]
 LANDINGS = {1: [0, 3, 6, 9, 12, 15, 18], 3: [0, 3.315, 6.63, 9.945, 13.26]}

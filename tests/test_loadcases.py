@@ -19,7 +19,6 @@ G = 9.81
 # rows where our physics and the thesis' figure part, each with the words of its reason in
 # the row's "why" (the note on issue #23 gives the runs)
 DISAGREE = {
-    "sag, simulated": "rope_EA holds it back",
     "two pads: at most half the rebound of one (car, m/s)": "the pads change little",
     "peak car buffer force, 630 kg": "both within 20 % of one figure is an edge case",
     "counterweight velocity after impact, one pad": "the ropes slip over the braked sheave",

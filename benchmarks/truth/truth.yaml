@@ -29,7 +29,7 @@ components:
       roping: "= roping"
       sheave_inertia: "= sheave_inertia"
       motor_mass: 250.0
-      mount_stiffness: 4.8e6
+      mount_stiffness: 5.6e6
       mount_damping: 3.5e3
       n_ropes: "= n_ropes"
       rope_EA: "= rope_EA"

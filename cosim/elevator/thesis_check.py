@@ -142,25 +142,23 @@ def _row(figure, quantity, thesis, ours, unit, tol, kind, why, ref=None) -> Row:
 
 def _sag_rows(res: Results, spec) -> list[Row]:
     m = sag_bounce(res, 5.0, 15.0)
-    why = ("rope EA, hitch, mount and pad stiffnesses are assumed (elevator_base.yaml); "
-           "none was fitted to the sag or the bounce")
-    # which stiffness holds the sag back: the series of the car-side ropes (with the hitch),
-    # the mount (over R^2) and the pads; the rope EA that would give the thesis' 2.24 mm
-    h, c = spec.components["hoisting"].parameters, spec.components["car"].parameters
+    why = ("hitch, mount and pad stiffnesses are assumed (elevator_base.yaml), rope_EA "
+           "calibrated on the simulated sag")
+    # what the sag is made of: the series of the car-side ropes (with the hitch), the mount
+    # (over R^2) and the pads; rope_EA is the one set from it
+    h = spec.components["hoisting"].parameters
+    c = spec.components["car"].parameters
     R, force = h["roping"], 89.0 * spec.constants["gravity"]
     lc = R * (h["sheave_height"] - (c["initial_position"] - h["beam_offset"]))
     rope = force * lc / (R * R * h["n_ropes"] * h["rope_EA"] * h["rope_factor"])
-    ea = h["rope_EA"] * rope / (rope + 2.24e-3 - 1e-3 * m["sag_mm"])
-    held = (f"; rope_EA holds it back: the ropes give {1e3 * rope:.2f} of the "
-            f"{m['sag_mm']:.2f} mm, and {ea:.3g} N a rope ({ea / 26e-6 / 1e9:.0f} GPa on the "
-            f"assumed 26 mm² of steel; ours {h['rope_EA']:.3g} N, 100 GPa: a stranded rope's "
-            "modulus on its metallic area is well below steel's 200 GPa) would give 2.24 mm; "
-            "left as it is: the nominal rides, the diagnosis' benchmark and its truth share it")
+    set_by = (f"; rope_EA {h['rope_EA']:.3g} N a rope ({h['rope_EA'] / 26e-6 / 1e9:.0f} GPa "
+              f"on the assumed 26 mm² of steel, a stranded rope's 65-100 GPa) set from this "
+              f"figure: the ropes give {1e3 * rope:.2f} of the {m['sag_mm']:.2f} mm")
     return [
-        _row("4.3.1", "sag, simulated", "2.24 mm", m["sag_mm"], "mm", (0.9, 1.1), "predicted",
-             why + held, 2.24),
+        _row("4.3.1", "sag, simulated", "2.24 mm", m["sag_mm"], "mm", (0.9, 1.1), "calibrated",
+             why + set_by, 2.24),
         _row("4.3.1", "sag, measured", "< 2.4 mm", m["sag_mm"], "mm", m["sag_mm"] < 2.4,
-             "predicted", why),
+             "calibrated", why + " (at 2.24 mm, so this row follows)"),
         _row("Fig. 50", "bounce p2p at loading (vs measured 99.25)", "97.34 mg sim, 99.25 mg "
              "measured", m["bounce_loading_p2p_mg"], "mg", (0.85, 1.15), "predicted", why
              + "; includes the seeded white noise", 99.25),

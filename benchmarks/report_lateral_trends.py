@@ -16,6 +16,7 @@ import json
 import tempfile
 from pathlib import Path
 
+from cosim.elevator import QUIET as ELEVATOR_QUIET
 from cosim.master.run import simulate
 from cosim.rides.analysis import analyze
 from cosim.rides.recording import read_ride
@@ -30,8 +31,7 @@ def lateral(spec: str, out: Path, overrides: list[str], stop: float) -> dict[str
     return {a: round(vib[a]["constant_speed"]["max_p2p_mg"], 2) for a in ("acc_x", "acc_y")}
 
 
-QUIET = ["car.noise_psd=0", "car.noise_psd_x=0", "car.noise_psd_y=0", "car.roughness_psd_x=0",
-         "car.roughness_psd_y=0", "hoisting.noise_psd=0"]
+QUIET = [f"{name}={value}" for name, value in ELEVATOR_QUIET.items()]
 
 
 def main() -> None:

@@ -8,11 +8,12 @@ import numpy as np
 import yaml
 
 from cosim import read_results, simulate
+from cosim.elevator import QUIET as ELEVATOR_QUIET
 
 SPECS = Path(__file__).resolve().parent.parent / "system_specs"
-QUIET = {"car": {"noise_psd": 0.0, "noise_psd_x": 0.0, "noise_psd_y": 0.0,
-                  "roughness_psd_x": 0.0, "roughness_psd_y": 0.0},
-         "hoisting": {"noise_psd": 0.0}}
+QUIET: dict = {}  # cosim.elevator.QUIET per component
+for _name, _value in ELEVATOR_QUIET.items():
+    QUIET.setdefault(_name.split(".")[0], {})[_name.split(".")[1]] = _value
 STRAIGHT = {"rail_file": ""}  # car parameter: rails without misalignment
 
 

@@ -12,9 +12,10 @@ import pytest
 from elevator_helpers import SPECS
 
 SEEDS = (1, 2)
-VARIANTS = {"default": {}, "speed_0.63": {"constants.speed": 0.63},
-            "speed_1.75": {"constants.speed": 1.75, "constants.motor_version": 2},
-            "load_630": {"constants.load": 630}, "sliding": "elevator2.yaml"}
+E1, E2 = "elevator1.yaml", "elevator2.yaml"  # Elevator 2: Elevator 1 on sliding shoes
+VARIANTS = {"default": (E1, {}), "speed_0.63": (E1, {"constants.speed": 0.63}),
+            "speed_1.75": (E1, {"constants.speed": 1.75, "constants.motor_version": 2}),
+            "load_630": (E1, {"constants.load": 630}), "sliding": (E2, {})}
 BAND = (40.0, 100.0)  # Hz: above the car's guided modes (5-12 Hz), below its floor mode
 
 
@@ -36,9 +37,8 @@ def measure() -> dict[str, dict[int, dict[str, float]]]:
     from cosim.studies.spec import ride_sets
 
     out: dict[str, dict[int, dict[str, float]]] = {}
-    for name, sets in VARIANTS.items():
-        base = SPECS / (sets if isinstance(sets, str) else "elevator1.yaml")
-        sets = {} if isinstance(sets, str) else sets
+    for name, (spec, sets) in VARIANTS.items():
+        base = SPECS / spec
         ride, stop = ride_sets(load_spec(base, sets), "down", sets)
         for seed in SEEDS:
             res, _ = simulate_in_memory(base, overrides={**sets, **ride}, stop_time=stop,

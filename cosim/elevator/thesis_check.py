@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from scipy.signal import welch
 
+from cosim.elevator import QUIET
 from cosim.elevator.loadcases import (
     buffer_run,
     energy_balance,
@@ -34,9 +35,7 @@ from cosim.spec.load import load_spec
 # nominal torque, 0.3 mm run-out, a 0.2 mm flat), with the white noise off so that the lines
 # are measured and not the noise
 LINES = {"drive.ripple_supply": 15, "drive.ripple_supply2": 8, "drive.ripple_slot": 10,
-         "hoisting.sheave_eccentricity_h": 3e-4, "car.flat_roller_depth": 2e-4,
-         "car.noise_psd": 0, "car.noise_psd_x": 0, "car.noise_psd_y": 0, "car.roughness_psd_x": 0,
-         "car.roughness_psd_y": 0, "hoisting.noise_psd": 0}
+         "hoisting.sheave_eccentricity_h": 3e-4, "car.flat_roller_depth": 2e-4, **QUIET}
 ONE_PAD, FULL = {"safety.brake2_torque": 0}, {"constants.load": 630}
 RUNS = {  # name: (spec, overrides, stop time or None)
     "sag_bounce": ("loadcases/sag_bounce.yaml", {}, None),

@@ -195,10 +195,12 @@ def trends(table) -> list[dict]:
     # follow the shoes' stiffness (325 / 175 N/mm against 250), which Elevators 3 and 4 share,
     # its z the floor's (96 Hz on the sliding car against 87), which they reverse (81 against
     # 94 Hz): there the thesis' reason asks the opposite, so z is judged on 1 -> 2 only
-    for base_r, base_s in (("E1", "E2"), ("E3", "E4")):
+    for base_r, base_s, axes in (("E1", "E2", "xyz"), ("E3", "E4", "xy")):
         for axis, sign, words in (("acc_x", 1, "sliding x higher"),
                                   ("acc_y", -1, "sliding y lower"),
-                                  ("acc_z", -1, "sliding z lower"))[:3 if base_r == "E1" else 2]:
+                                  ("acc_z", -1, "sliding z lower")):
+            if axis[-1] not in axes:
+                continue
             add("roller -> sliding shoes (4.1.3)", base_r, axis, "default", "default",
                 "sign", sign, f"{words} (4.1.3)", base_b=base_s,
                 label=f"{base_r} -> {base_s}")

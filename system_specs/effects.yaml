@@ -2,8 +2,8 @@
 # the FMUs, set by parameters; at its neutral value the run is the nominal run.
 # status: "in the FMUs" (the parameters exist and act) or "to build" (named here, not yet
 # physics: the diagnosis must not offer it until it is). 17 are in the FMUs; each one's
-# signature is checked in tests/test_effects.py. located (a parameter's, optional): set
-# from where the gap lies (the effect's `locate:`), not fitted.
+# signature is checked in tests/test_effects.py. located (a parameter's, optional): a position
+# (a height, fitted by the effect's `locate:`) or a discrete choice made with it (a channel).
 # parameters: spec parameter (component.parameter or constants.name) -> unit, neutral value,
 # bounds. signature: where it shows. observability: what makes it visible; confusable: what
 # else looks like it, and what tells them apart. rides (optional): the only kinds of ride
@@ -39,12 +39,13 @@ effects:
       car.rail_step_height: {unit: m, neutral: -1.0e9, bounds: [0.0, 75.0], located: height}
       car.rail_step: {unit: m, neutral: 0.0, bounds: [-0.003, 0.003]}
       car.rail_step_channel: {unit: "1", neutral: 1, bounds: [0, 3], located: channel}
-    # where the diagnosis places it before fitting: the 1 m bin of the largest lateral gap
-    # at constant speed, as the rail's height at the bottom shoes (the bin's height, plus
-    # offset, plus the expression over the component's parameters: the bottom shoes above
-    # the car's floor), its axis as the channel. offset 0.5 m: as the first locator had it
-    # (half a bin; not derived: a located height is a guess, not a fit).
-    locate: {offset: 0.5, height: "com_height - shoe_bottom", component: car,
+    # its height is fitted (cosim.diagnosis.position): the lateral residual at every shoe
+    # pass, as the model's own step response placed where each level of shoes meets the
+    # step (shoes: the levels' heights over the car's floor, over the component's
+    # parameters), both levels and any phase of the ride; the channel: the lateral axis
+    # whose channel group carries the least p (either rail: a sensor at the floor's centre
+    # cannot tell which)
+    locate: {shoes: ["com_height + shoe_top", "com_height - shoe_bottom"], component: car,
              channel: {acc_x: 0, acc_y: 1}}
     signature: a lateral transient when the top and then the bottom shoes pass, 2.5 m apart
     observability: accelerations, up and down runs (locked to the same heights)

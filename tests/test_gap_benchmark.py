@@ -1,6 +1,7 @@
 """`cosim gap-benchmark`: three fixed cases of the withheld-truth benchmark (a cogging torque
 in the truth's drive, a null case, a motor-bearing defect outside the catalogue) and their
-verdicts; the resume; and the cases the benchmark draws. The truth rides come from the truth
+verdicts, and a rail joint's step whose bottom-shoe pass falls in the acceleration (its
+height fitted); the resume; and the cases the benchmark draws. The truth rides come from the truth
 FMUs under benchmarks/truth/ (another model of the elevator), diagnosed with our nominal
 spec."""
 
@@ -19,7 +20,10 @@ from cosim.errors import BenchmarkError
 from cosim.spec.load import load_spec
 
 SEED = 20261214
-FIXED = ["00_effect_slot_torque_ripple_E1", "11_null_none_E1", "12_outside_bearing_defect_E1"]
+FIXED = ["00_effect_slot_torque_ripple_E1", "12_null_none_E1", "13_outside_bearing_defect_E1"]
+STEP_SEED, STEP = 20261217, "10_effect_rail_joint_step_E1"  # the step at 5.40 m: E1's fitting
+# ride goes down from 6 m, its acceleration ends 1.39 m below, so the bottom shoes (0.05 m
+# over the floor) pass it accelerating, the top ones (2.55 m) at constant speed
 
 
 @pytest.fixture(scope="module")
@@ -64,6 +68,24 @@ def test_three_fixed_cases_get_their_verdicts(bench):
         stated = yaml.safe_load((folder / "fit.yaml").read_text())["load_kg"]
         load = json.loads(truth.read_text())["load"]
         assert stated % 10 == 0 and abs(stated - load) <= 5.0 and stated != load, (stated, load)
+
+
+def test_a_rail_step_is_found_where_it_is_in_any_phase(tmp_path):
+    """The step's height is fitted on both shoe passes, not guessed from the bin of the
+    largest lateral gap (which put a step met accelerating 2 m off, fitted at a third of its
+    size and rejected): named, its height within 2 sd and 5 cm (the fit's grid is 1 cm, a
+    5 cm error is 50 ms of travel), its size within 2 sd and 25 % (the truth's rollers are
+    unilateral and preloaded, ours linear springs)."""
+    s = gap_benchmark(tmp_path, seed=STEP_SEED, only=[STEP], workers=2, log=lambda m: None)
+    row, = s["cases"]
+    assert row["top1"] and row["named"] == ["rail_joint_step"], row["verdict"]
+    fitted, sd, true = row["fitted"]["car.rail_step_height"]
+    assert 4.61 + 0.05 < true < 6.0 + 0.05  # the bottom pass is in the acceleration
+    assert abs(fitted - true) <= min(2 * sd, 0.05), (fitted, sd, true)
+    fitted, sd, true = row["fitted"]["car.rail_step"]
+    assert abs(fitted - true) <= 2 * sd and abs(fitted - true) <= 0.25 * abs(true), (
+        fitted, sd, true)
+    assert row["held_shrink"] >= 0.5
 
 
 def test_a_rerun_resumes_and_keeps_its_seed(bench, monkeypatch):

@@ -7,8 +7,7 @@
 #   guide_shoe_friction, load_imbalance: no significant gap in the benchmark's rides at any
 #     severity in bounds (bench_diagnose_self: the shoes' normal force is small without a
 #     preload; an off-centre load tilts a car on rollers by microradians);
-#   rail_joint_step, shoe_clearance: not observable with the rails' own deviations in 6 m
-#     rides / sliding shoes only; brake_torque: buffer runs and emergency stops only;
+#   shoe_clearance: sliding shoes only; brake_torque: buffer runs and emergency stops only;
 #   profile_mismatch: the recording's sidecar gives the profile the model reproduces.
 elevators:      # label: our spec the truth extends (by truth.yaml), the fitting ride's floors
                 # (the held-out ride goes back), its stop time, the truth's own numbers
@@ -58,6 +57,15 @@ effects:
     severity: [2.0, 2.8]
     truth: {car.rail_scale_x: "= 0.7 * s", car.rail_scale_y: "= 0.4 * s"}
     catalogue: {car.rail_scale_x: "= 0.7 * s", car.rail_scale_y: "= 0.4 * s"}
+  rail_joint_step:              # one rail's joint stands off (either rail, either axis) at
+    severity: [2.0e-4, 8.0e-4]  # any height a shoe level passes in the fitting ride (E1:
+    # the bottom shoes, 0.05 m over the floor, pass 0.05-6.05 m, the top ones, 2.55 m over
+    # it, 2.55-8.55 m; E3 to 9.2 m), so in any phase of it; a step of 0.2 mm, four times a
+    # filed joint's, lifts the lateral by about 15 mg for a moment (1.5 mm: 111 mg, E1 y)
+    draw: {h: [0.3, 8.3], sg: [-1, 1], rail: [0, 1], ax: [0, 1]}
+    truth: {car.rail_step_height: "= h", car.rail_step: "= s * sg", car.rail_step_rail: "= rail",
+            car.rail_step_axis: "= ax"}
+    catalogue: {car.rail_step_height: "= h", car.rail_step: "= s * sg"}
   sensor_tilt:
     severity: [0.015, 0.035]
     draw: {sx: [-1, 1], sy: [-1, 1]}

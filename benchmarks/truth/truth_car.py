@@ -13,8 +13,9 @@ gib liners with free play and the progressive stiffness of their lab tests (thes
 linear estimate was used there): F = k (d + d^3 / d_ref^2) beyond the play. Friction along
 the rails is mu times every contact's pressure, on the sling.
 Effects, written here from their physics: a flat spot on one roller, the sensor's tilt, an
-off-centre load; outside our catalogue: a door panel's own mode (a mass on a spring in x at
-the door's height, excited by its own white force).
+off-centre load, a step at one rail's joint (one rail, one axis); outside our catalogue: a
+door panel's own mode (a mass on a spring in x at the door's height, excited by its own
+white force).
 Lateral motion: semi-implicit Euler at the internal step (1 ms: the stiffest lateral mode
 is near 10 Hz; the flat spot's contact lasts about 10 ms at 1 m/s).
 """
@@ -59,11 +60,14 @@ class truth_car(CosimSlave):
                 ("load_offset_y", "m", 0.0), ("door_mass", "kg", 0.0),
                 ("door_frequency", "Hz", 35.0), ("door_damping_ratio", "1", 0.02),
                 ("door_height", "m", 1.1), ("door_noise_psd", "N2/Hz", 0.0),
+                ("rail_step_height", "m", -1.0e9), ("rail_step", "m", 0.0),
                 ("internal_step", "s", 1.0e-3)):
             r(name, "parameter", unit, start)
         self.integer("shoe_type", "parameter", 0, "0 roller shoes, 1 sliding shoes")
         self.integer("flat_shoe", "parameter", 0, "0-3: top left, top right, bottom left, "
                      "bottom right; its front x roller has the flat")
+        self.integer("rail_step_rail", "parameter", 0, "the stepped rail: 0 left, 1 right")
+        self.integer("rail_step_axis", "parameter", 1, "its step across the car: 0 x, 1 y")
         self.string("rail_file", "parameter", "")
         self.integer("seed", "parameter", 0)
         for name in ("rope_force", "hang_force", "buffer_force", "gear_force"):
@@ -100,18 +104,21 @@ class truth_car(CosimSlave):
 
     def _rails(self, heights: np.ndarray, v: float) -> tuple[np.ndarray, ...]:
         """x and y of each shoe's own rail at its height, and their rates."""
-        if self._rz is None:
-            z = np.zeros(4)
-            return z, z, z, z
-        span = self._span
-        zz = np.abs(heights - self._z0) % (2 * span)
-        zz = np.where(zz > span, 2 * span - zz, zz)  # mirrored beyond the profile
-        u = zz / self._dz
-        i = np.minimum(u.astype(int), self._tab.shape[2] - 2)
-        w = (u - i)[:, None]
-        rows = np.arange(4)
-        a, b = self._tab[rows, :, i], self._tab[rows, :, i + 1]
-        r = a + w * (b - a)
+        r = np.zeros((4, 4))
+        if self._rz is not None:
+            span = self._span
+            zz = np.abs(heights - self._z0) % (2 * span)
+            zz = np.where(zz > span, 2 * span - zz, zz)  # mirrored beyond the profile
+            u = zz / self._dz
+            i = np.minimum(u.astype(int), self._tab.shape[2] - 2)
+            w = (u - i)[:, None]
+            rows = np.arange(4)
+            a, b = self._tab[rows, :, i], self._tab[rows, :, i + 1]
+            r = a + w * (b - a)
+        if self.rail_step:  # a joint whose upper section stands off: a jump in offset at
+            on = (SIDE > 0) == bool(self.rail_step_rail)  # its height, no slope to feel
+            r[:, int(self.rail_step_axis) % 2] += np.where(
+                on & (heights >= self.rail_step_height), self.rail_step, 0.0)
         return r[:, 0], r[:, 1], r[:, 2] * v, r[:, 3] * v
 
     # -- guides ------------------------------------------------------------------------------

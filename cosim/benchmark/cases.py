@@ -126,14 +126,18 @@ def _draws(rng, e: dict) -> dict[str, float]:
     lo, hi = e["severity"]
     vals = {"s": float(rng.uniform(lo, hi)), "pi": math.pi}
     for name, (a, b) in (e.get("draw") or {}).items():
-        vals[name] = float(rng.choice([a, b])) if isinstance(a, int) and isinstance(b, int) \
+        vals[name] = int(rng.choice([a, b])) if isinstance(a, int) and isinstance(b, int) \
             else float(rng.uniform(a, b))
     return vals
 
 
 def _values(exprs: dict, vals: dict) -> dict[str, float]:
-    return {k: float(evaluate(str(v).lstrip("= "), vals)) if isinstance(v, str) else float(v)
-            for k, v in exprs.items()}
+    """The expressions' values: an integer (a drawn choice, an FMU's Integer) stays one."""
+    out = {}
+    for k, v in exprs.items():
+        x = evaluate(str(v).lstrip("= "), vals) if isinstance(v, str) else v
+        out[k] = x if isinstance(x, int) and not isinstance(x, bool) else float(x)
+    return out
 
 
 def make_cases(book: dict, specs: dict[str, Path], seed: int) -> list[Case]:

@@ -11,7 +11,6 @@ import numpy as np
 from cosim.diagnosis.thresholds import THRESHOLDS
 from cosim.errors import UserError
 from cosim.resources import CATALOGUE
-from cosim.spec.expr import evaluate
 from cosim.spec.yamlsrc import YamlError, load_yaml, plain
 
 _KEYS = {"what", "status", "parameters", "signature", "observability", "confusable"}
@@ -124,26 +123,19 @@ def _discrete(p: dict) -> bool:
     return isinstance(p["neutral"], int) and all(isinstance(b, int) for b in p["bounds"])
 
 
-def located(e: dict, spec, where: dict | None) -> dict[str, float]:
-    """The `located:` parameters of an effect from where the gap lies (`where`: the lateral
-    bin's height and axis; None or {}: the middle of the bounds and the first channel),
-    by the effect's `locate:` (a height offset over a component's parameters, the channel
-    by axis)."""
-    how, out = e.get("locate") or {}, {}
+def located(e: dict, where: dict | None) -> dict[str, float]:
+    """The `located:` parameters of an effect from what `cosim.diagnosis.position` fitted for
+    it (`where`: its row, None or {}: the middle of the bounds and the first channel, a
+    height no ride passes: no position was fitted, so the effect screens as nothing)."""
+    out = {}
+    fitted = (where or {}).get("parameters") or {}
     for pname, p in (e.get("parameters") or {}).items():
         kind = p.get("located")
         lo, hi = (float(b) for b in p["bounds"])
         if kind == "height":
-            out[pname] = 0.5 * (lo + hi)
-            if where and "height" in where:
-                comp = spec.components.get(how.get("component", ""))
-                names = {k: float(v) for k, v in (comp.parameters if comp else {}).items()
-                         if isinstance(v, (int, float)) and not isinstance(v, bool)}
-                out[pname] = where["height"] + float(how.get("offset", 0.0)) + evaluate(
-                    str(how.get("height", "0")), names)
+            out[pname] = float(fitted.get(pname, 0.5 * (lo + hi)))
         elif kind == "channel":
-            channels = how.get("channel") or {}
-            out[pname] = channels.get(where.get("axis"), 1) if where else 1
+            out[pname] = fitted.get(pname, 1)
     return out
 
 
@@ -155,7 +147,10 @@ def effects_from(catalogue: dict, spec, exclude: set[str], where: dict,
     inside its bounds, which gets no sign-flipped second probe, towards the bound with more
     room, `_room`: the catalogue's bounds reach further where it expects larger
     departures, a rope's or a mount's stiffness lost with wear); discrete ones stay neutral, and
-    `located:` ones are set from `where` the gap lies (`located`). `rides`: the kinds of
+    `located:` ones are set from the positions fitted (`where`: effect -> its
+    `position.fit_passes` row; `located`), whose signed size sets the probe's side (the
+    gap's features, levels and RMS, do not know a step's sign; the residual's time course
+    does). `rides`: the kinds of
     ride recorded (an effect whose `rides:` has none of them is left out)."""
     out = []
     for name, e in catalogue.items():
@@ -171,7 +166,7 @@ def effects_from(catalogue: dict, spec, exclude: set[str], where: dict,
             lo, hi = (float(b) for b in p["bounds"])
             neutral = p["neutral"]
             if p.get("located"):
-                fixed[pname] = located(e, spec, where)[pname]
+                fixed[pname] = located(e, (where or {}).get(name))[pname]
             elif _discrete(p):
                 continue
             elif lo <= float(neutral) <= hi:
@@ -181,9 +176,12 @@ def effects_from(catalogue: dict, spec, exclude: set[str], where: dict,
         else:
             if not params:
                 continue
-            if len(params) == 1:  # one chance: towards the side with more room
-                (pname, (n, q, lo, hi)), = params.items()
-                if lo < n < hi and _room(n, lo) > _room(n, hi):
+            towards = ((where or {}).get(name) or {}).get("towards") or {}
+            if len(params) == 1:  # one chance: towards the side with more room, or the
+                (pname, (n, q, lo, hi)), = params.items()  # side a position's fit found
+                below = towards[pname] < n if pname in towards else \
+                    _room(n, lo) > _room(n, hi)
+                if lo < n < hi and below:
                     params[pname] = (n, n - probe * (n - lo), lo, hi)
             each = {k: tuple(sorted(((lo - n) / (q - n), (hi - n) / (q - n))))
                     for k, (n, q, lo, hi) in params.items()}

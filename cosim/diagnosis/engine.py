@@ -8,13 +8,15 @@ The engine orders the parts and keeps the budget; each part is its own module:
    each feature's scatter (`residual.whitening`); J is the mean square of the features in
    units of that scatter. With no held-out recording, the fit uses the first part of each
    ride and the check the second (`gap.metric.PARTS`), and it says so.
-2. `screening`: each catalogue effect simulated once at a probe severity; its change of the
+2. `position`: where a lateral gap is significant, the rail height of an effect that acts at
+   one (a rail joint's step) fitted on every shoe pass (one template run per recording).
+3. `screening`: each catalogue effect simulated once at a probe severity; its change of the
    features predicts how far it would close J.
-3. `fitting`: the shortlist's severities fitted on the fitting recordings.
-4. `pairs`: where the best leaves a significant gap, a second effect fitted jointly with it.
-5. Held out (here): every candidate whose fit could name it, run on the held-out
+4. `fitting`: the shortlist's severities fitted on the fitting recordings.
+5. `pairs`: where the best leaves a significant gap, a second effect fitted jointly with it.
+6. Held out (here): every candidate whose fit could name it, run on the held-out
    recordings; `verdict` names a cause only where they confirm it.
-6. The named cause's fit refined with what the budget leaves (here), and its sd from the
+7. The named cause's fit refined with what the budget leaves (here), and its sd from the
    tolerances and the held-out rides (`uncertainty`).
 
 Every threshold is in `thresholds.Thresholds`, with its reason; `docs/diagnosis.md` has the
@@ -33,6 +35,7 @@ from cosim.diagnosis.catalogue import Effect, effects_from, load_catalogue, load
 from cosim.diagnosis.linear import per_parameter
 from cosim.diagnosis.nominal import Baseline, left_gap, nominal, significant
 from cosim.diagnosis.pairs import Pairs
+from cosim.diagnosis.position import fit_passes
 from cosim.diagnosis.residual import left_z, where
 from cosim.diagnosis.result import Candidate, DiagnosisResult
 from cosim.diagnosis.runs import Recording, Runs, Simulations
@@ -40,7 +43,6 @@ from cosim.diagnosis.screening import Screening
 from cosim.diagnosis.thresholds import THRESHOLDS, Thresholds
 from cosim.diagnosis.uncertainty import Uncertainty
 from cosim.diagnosis.verdict import names, verdict
-from cosim.gap.shaft import along_shaft
 from cosim.rides.analysis import kinematics
 from cosim.spec.load import load_spec
 
@@ -96,9 +98,10 @@ class Diagnosis:
             return self._end(result, verdict="no significant gap")
         # full rides (four jerk phases each): effects that show only in others are not tried
         normal = all(len(kinematics(r.ride)["phases"]) > 2 for r in fits + holds)
-        effects = effects_from(self.catalogue, runs.spec, self.exclude,
-                               self._locate(fits[0]), {"normal ride"} if normal else None,
-                               t.probe)
+        result.positions = fit_passes(runs, base, self.catalogue, self.exclude)
+        runs.stage("positions")
+        effects = effects_from(self.catalogue, runs.spec, self.exclude, result.positions,
+                               {"normal ride"} if normal else None, t.probe)
         ranking = sorted(Screening(runs, base).screen(effects, base.r0, seed),
                          key=lambda s: -s["predicted_shrink"])
         runs.stage("screening")
@@ -126,6 +129,12 @@ class Diagnosis:
                 chosen["held_out_multiple"] = multiple
                 chosen["sigma"].update({p: math.hypot(chosen["sigma"][p], v)
                                         for p, v in spread.items() if p in chosen["sigma"]})
+        for name in chosen["effects"] if chosen else ():  # a fitted position's sd
+            pos = result.positions.get(name) or {}
+            for p in pos.get("parameters") or {}:
+                if p in chosen["parameters"] and (self.catalogue[name]["parameters"][p]
+                                                  .get("located") == "height"):
+                    chosen["sigma"][p] = pos["sd"]
         runs.stage("the named cause's sd")
         return self._end(result, **named)
 
@@ -210,17 +219,3 @@ class Diagnosis:
             return {**named, **redone}
         runs.log.append(f"{e.name}: a refined fit would name {redone['verdict']}; kept")
         return named
-
-    def _locate(self, rec: Recording) -> dict:
-        """Where the gap lies along the shaft: the lateral 1 m bin with the largest gap (its
-        height and axis), for the catalogue's `located:` parameters."""
-        sim = self.runs.sims.rides([(rec, {}, self.runs.seed)])[0]
-        km, ks = kinematics(rec.ride), kinematics(sim)
-        bins = [b for b in along_shaft(rec.ride, sim, km, ks) if b["axis"] in ("acc_x",
-                                                                               "acc_y")]
-        if not bins:
-            return {}
-        top = max(bins, key=lambda b: abs(b["log_rms_ratio"]))
-        return {"height": top["height_m"], "axis": top["axis"]}
-
-

@@ -67,6 +67,7 @@ class DiagnosisResult:
     summary: str = ""
     significance: dict = field(default_factory=dict)  # the group test with the least p
     held_features: int = 0  # the held-out residual's features (the verdict counts them)
+    positions: dict = field(default_factory=dict)  # effect -> its fitted position's row
 
     def to_json(self) -> dict:
         out = {_JSON.get(k, k): v for k, v in asdict(self).items()}

@@ -133,6 +133,14 @@ def _part_of(kin: dict, part: str | None) -> dict:
     return phases
 
 
+def part_span(ride: Ride, part: str | None) -> tuple[float, float]:
+    """The time span of a ride's part (`PARTS`; None: the whole ride)."""
+    if part is None:
+        return float(ride.t[0]), float(ride.t[-1])
+    spans = _part_of(kinematics(ride), part).values()
+    return min(a for a, _ in spans), max(b for _, b in spans)
+
+
 def gap(a: Ride, b: Ride, part: str | None = None, per_rev: float | None = None) -> Gap:
     """The gap between ride a (say, measured) and ride b (simulated); `part` (first,
     second): only that part of the rides (`PARTS`), without the kinematic channels and the

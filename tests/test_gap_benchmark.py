@@ -116,7 +116,7 @@ def test_the_threshold_sweep_makes_the_verdicts_again_without_a_run(bench):
     assert "| min_shrink | 1.2 |" in (out / "sweep.md").read_text()
 
 
-def test_the_cases_cover_every_effect_twice_and_follow_their_seed(tmp_path):
+def test_the_cases_cover_every_effect_three_times_and_follow_their_seed(tmp_path):
     book = load_book()
     specs = truth_specs(book, tmp_path)
     a, b, c = (make_cases(book, specs, seed) for seed in (1, 1, 2))
@@ -124,7 +124,7 @@ def test_the_cases_cover_every_effect_twice_and_follow_their_seed(tmp_path):
     assert len(a) >= 30
     assert {x.kind for x in a} == {"effect", "pair", "null", "outside", "leave_one_out"}
     for name in book["effects"]:
-        assert sum(name in x.effects for x in a if x.kind in ("effect", "pair")) >= 2, name
+        assert sum(name in x.effects for x in a if x.kind in ("effect", "pair")) >= 3, name
     supply = next(x for x in a if x.effects == ["supply_torque_ripple"])
     assert supply.truth_sets["drive.sensor_offset_a"] * 37.0 == pytest.approx(
         supply.equivalent["drive.ripple_supply"])

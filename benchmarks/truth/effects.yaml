@@ -89,6 +89,7 @@ pairs:                          # two effects at once, from different parts of t
   - {effects: [sheave_eccentricity, floor_mode], elevator: E1}
   - {effects: [supply_torque_ripple, sensor_tilt], elevator: E1}
   - {effects: [sheave_eccentricity, flat_roller], elevator: E3}
+  - {effects: [rail_joint_step, supply_torque_ripple], elevator: E1}   # a position in a pair
 leave_one_out:                  # the true effect (and its confusable class) withheld
   - {effects: [slot_torque_ripple], elevator: E1}
   - {effects: [sensor_tilt], elevator: E1}

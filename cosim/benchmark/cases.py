@@ -119,7 +119,11 @@ def _plan(book: dict) -> list[tuple[str, list[str], str]]:
     plan += [("effect", [e], second) for e in effects]
     plan += [("null", [], second), ("null", [], labels[0])]
     plan += [("outside", [o], second) for o in outside]
-    return plan + loo[1:] + pairs[2:]
+    plan += loo[1:] + pairs[2:]
+    # a third case of each effect named fewer than three times so far, on the first
+    # elevator (new draws): an effect scored on two cases says little of its sd's coverage
+    named = [e for kind, effs, _ in plan if kind in ("effect", "pair") for e in effs]
+    return plan + [("effect", [e], labels[0]) for e in effects if named.count(e) < 3]
 
 
 def _draws(rng, e: dict) -> dict[str, float]:

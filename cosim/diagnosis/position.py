@@ -47,8 +47,8 @@ GRID = 0.01  # m: the trial heights' spacing, 10 ms of travel at 1 m/s (about a 
 @dataclass(frozen=True)
 class PassFit:
     """A fitted rail height: the height (m), its sd, the step's size there (m, least
-    squares), the axis, the shoe passes the fit saw and the share of the residual's
-    energy (in the band, over the passes' windows) the step explains."""
+    squares), the axis, the shoe passes the fit saw and the share of the band-passed
+    residual's energy over the fitting rides the step explains."""
 
     height: float
     sd: float
@@ -72,8 +72,10 @@ def shoe_levels(locate: dict, spec) -> list[float]:
 
 
 def band(ride, axis: str, grid: np.ndarray) -> np.ndarray:
-    """`axis` of a ride band-passed (`BAND`, zero phase, at the ride's own rate) on `grid`."""
-    sos = butter(4, BAND, btype="band", fs=ride.fs, output="sos")
+    """`axis` of a ride band-passed (`BAND`, zero phase, at the ride's own rate; a slow
+    recording's to 0.4 of its rate) on `grid`."""
+    sos = butter(4, (BAND[0], min(BAND[1], 0.4 * ride.fs)), btype="band", fs=ride.fs,
+                 output="sos")
     return np.interp(grid, ride.t, sosfiltfilt(sos, ride[axis]))
 
 

@@ -128,22 +128,31 @@ def _placed(grid: np.ndarray, shape: np.ndarray, tau: np.ndarray, tp: float
     return idx, np.interp(grid[idx] - tp, tau, shape)
 
 
+def _placements(ride: dict, tps) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Each shoe level's template placed at its pass time `tps` (NaN: no pass): the grid's
+    indices it covers and its values there."""
+    tpl, out = ride["templates"], []
+    for tp, shape in zip(tps, tpl.shapes):
+        if math.isfinite(tp) and shape is not None:
+            idx, m = _placed(ride["t"], shape, tpl.tau, tp)
+            if len(idx):
+                out.append((idx, m))
+    return out
+
+
 def profile(heights: np.ndarray, rides: list[dict], levels: list[float]
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per trial height: the energy the best step explains, its size, and the shoe passes;
     each ride a dict of its grid t, residual r, floor position and `Templates`."""
+    floors = heights[:, None] - np.asarray(levels)[None, :]
+    passes = [pass_times(rd["t"], rd["position"], floors.ravel()).reshape(floors.shape)
+              for rd in rides]  # every trial height's pass times at once, per ride
     gain, size, seen = np.zeros(len(heights)), np.zeros(len(heights)), np.zeros(len(heights))
-    for k, h in enumerate(heights):
+    for k in range(len(heights)):
         rm = mm = 0.0
         n = 0
-        for ride in rides:
-            tps = pass_times(ride["t"], ride["position"], h - np.asarray(levels))
-            for tp, shape in zip(tps, ride["templates"].shapes):
-                if not math.isfinite(tp) or shape is None:
-                    continue
-                idx, m = _placed(ride["t"], shape, ride["templates"].tau, tp)
-                if len(idx) == 0:
-                    continue
+        for ride, tps in zip(rides, passes):
+            for idx, m in _placements(ride, tps[k]):
                 rm += float(ride["r"][idx] @ m)
                 mm += float(m @ m)
                 n += 1
@@ -169,11 +178,9 @@ def with_step(rides: list[dict], levels: list[float], h: float, size: float) -> 
     out = []
     for ride in rides:
         r = ride["noise"].copy()
-        tps = pass_times(ride["t"], ride["position"], h - np.asarray(levels))
-        for tp, shape in zip(tps, ride["templates"].shapes):
-            if math.isfinite(tp) and shape is not None:
-                idx, m = _placed(ride["t"], shape, ride["templates"].tau, tp)
-                r[idx] += size * m
+        for idx, m in _placements(ride, pass_times(ride["t"], ride["position"],
+                                                   h - np.asarray(levels))):
+            r[idx] += size * m
         out.append({**ride, "r": r})
     return out
 

@@ -211,21 +211,24 @@ components:
       brake_lift_delay: 0.3         # (assumed)
       car_buffer_top: -0.35         # (assumed) run-by of the car below the lowest landing
       cwt_buffer_top: 0.0           # (derived) run-by cwt_clearance with the car at the top
-      # buffers: polyurethane (non-linear energy accumulation, EN 81-20 up to 1 m/s), a
-      # progressive spring F_k = k1 d + k3 d^3 with the elastomer's hysteresis as a
-      # Hunt-Crossley factor, F = F_k (1 + h d') (no force step at first contact).
-      # (calibrated, thesis Fig. 52) the spring's scale: the car buffer's peak force at 0 and
-      # 630 kg straddles the thesis' 4e4 N (their geometric mean; the impact energy at
-      # 630 kg is 1.8x, so the two peaks differ by 1.5x whatever the scale)
+      # buffers: the thesis' buffer as 3.2 describes it, a polynomial spring and a damping
+      # force (plotted apart), so a Kelvin-Voigt buffer F = F_k(d) + c d'. Its damping
+      # carries the impact: c v at first contact, whatever the mass behind it, which is what
+      # 4.3.2 reports (the peak "close to -4e4 N" at 0 and 630 kg alike, the 630 kg force
+      # higher once the impact has spread; the car's velocity "has come to zero" before the
+      # counterweight pulls it up). A spring alone (or Hunt-Crossley hysteresis, which has no
+      # force at contact) gives a 1.5x higher peak at 630 kg (1.8x the impact energy).
+      # (assumed) the spring: a progressive F_k = k1 d + k3 d^3 (polyurethane, EN 81-20 up
+      # to 1 m/s), kept at the scale Fig. 52's peak had set when the spring carried it
+      # alone; with the damping the empty car (1000 kg) compresses it 16 mm
       car_buffer_coefficients: "9.3e5 0 1.49e8 0 0 0 0"
       cwt_buffer_coefficients: "9.3e5 0 1.49e8 0 0 0 0"   # (assumed) the same buffer
-      # (assumed) a restitution of 0.63 (a rebound resilience of 40 %, PU of buffer
-      # hardness): h such that a mass met at 1 m/s leaves this buffer at 0.63 m/s (760 and
-      # 1390 kg alike: solve_ivp, tests/test_fmus_alone.py); no viscous part
-      car_buffer_hysteresis: 0.86
-      cwt_buffer_hysteresis: 0.86
-      car_buffer_damping: 0.0
-      cwt_buffer_damping: 0.0
+      # (calibrated, thesis Fig. 52) c = 4e4 N / 1 m/s: the peak at a 1 m/s impact; a mass
+      # of 760 kg met at 1 m/s leaves it at 0.20 m/s (solve_ivp, tests/test_fmus_alone.py)
+      car_buffer_damping: 4.0e4
+      cwt_buffer_damping: 4.0e4     # (assumed) the same buffer
+      car_buffer_hysteresis: 0.0
+      cwt_buffer_hysteresis: 0.0
 
 connections:
   - controller.torque_ref -> drive.torque_ref

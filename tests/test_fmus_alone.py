@@ -95,11 +95,12 @@ def test_the_car_takes_a_hosts_float_round_off_in_its_step(built):
 
 
 def test_a_mass_dropped_on_the_buffer_rebounds_as_an_independent_solver_says(built):
-    """The safety FMU's car buffer (the specs' polyurethane: a progressive spring with
-    Hunt-Crossley hysteresis) under a 760 kg mass met at 1 m/s, stepped by this test at
+    """The safety FMU's car buffer (the specs': a progressive spring and a viscous part, the
+    thesis' Kelvin-Voigt buffer) under a 760 kg mass met at 1 m/s, stepped by this test at
     0.1 ms (the FMU's force held over each step, semi-implicit Euler): rebound speed and
-    peak force within 1 % of scipy's solve_ivp of the same law, and the rebound is the
-    restitution the spec assumes, 0.63 (the spring alone would give 1)."""
+    peak force within 1 % of scipy's solve_ivp of the same law; the peak is the damping's
+    c v at first contact (the spring then adds less than the damping loses), and the mass
+    leaves at under a third of its speed (4.3.2: the car's velocity "has come to zero")."""
     from fmpy import extract
     from fmpy.fmi2 import FMU2Slave
     from scipy.integrate import solve_ivp
@@ -155,4 +156,5 @@ def test_a_mass_dropped_on_the_buffer_rebounds_as_an_independent_solver_says(bui
     slave.freeInstance()
     assert peak == pytest.approx(peak_ref, rel=0.01)
     assert v == pytest.approx(rebound_ref, rel=0.01)
-    assert rebound_ref / v0 == pytest.approx(0.63, abs=0.01)
+    assert peak == pytest.approx(damp * v0, rel=0.01)
+    assert 0.0 < rebound_ref / v0 < 1 / 3

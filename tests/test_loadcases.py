@@ -20,9 +20,9 @@ G = 9.81
 # the row's "why" (the note on issue #23 gives the runs)
 DISAGREE = {
     "two pads: at most half the rebound of one (car, m/s)": "the pads change little",
-    "peak car buffer force, 630 kg": "both within 20 % of one figure is an edge case",
     "counterweight velocity after impact, one pad": "the ropes slip over the braked sheave",
     "sheave speed after impact, one pad": "the ropes slip over the braked sheave",
+    "rope held: car rebound, one pad": "the brake delays (assumed)",
 }
 
 
@@ -68,17 +68,29 @@ def test_sag_is_the_static_series_stiffness(check):
     assert 1.5 < row.ours < 2.4  # the thesis: 2.24 mm simulated, < 2.4 mm measured
 
 
-def test_buffer_runs_cut_the_torque_and_two_pads_stop_the_sheave_sooner(check):
-    """Two pads stop the sheave sooner and hold its reverse turn lower; the car's rebound
-    comes when either has stopped the sheave and the ropes slip over it (over 0.3 m from the
-    impact to the rebound's peak), so the pads change the rebound by < 10 %."""
+def test_buffer_runs_cut_the_torque_and_slip_passes_the_counterweights_snatch(check):
+    """Two pads stop the sheave sooner and hold its reverse turn lower. The car's rebound is
+    the counterweight's snatch: with the groove's friction the ropes slip over the braked
+    sheave (over 0.3 m from the impact to the rebound's peak) and pass it to the car whatever
+    the pads, within 15 %; with a rope held on the sheave (no slip, under 1 mm) two pads keep
+    the counterweight's fall from the car: at most half the rebound of one pad, the thesis'
+    Fig. 51. The buffer's damping carries its peak force: c v at contact within 15 % at 0
+    and 630 kg (a spring alone gives 1.5x between them)."""
     for load in ("0kg", "630kg"):
         one = buffer_run(_run(check, f"car_buffer_1pad_{load}"))
         two = buffer_run(_run(check, f"car_buffer_2pads_{load}"))
         assert two["sheave_stop_after_impact_s"] < one["sheave_stop_after_impact_s"], load
         assert two["sheave_max_reverse_rad_s"] < 0.8 * one["sheave_max_reverse_rad_s"], load
         assert min(one["slip_to_rebound_m"], two["slip_to_rebound_m"]) > 0.3, load
-        assert two["car_rebound_m_s"] == pytest.approx(one["car_rebound_m_s"], rel=0.1), load
+        assert two["car_rebound_m_s"] == pytest.approx(one["car_rebound_m_s"], rel=0.15), load
+        damping = load_spec(SPECS / "loadcases" / "car_buffer.yaml").components[
+            "safety"].parameters["car_buffer_damping"]
+        assert two["peak_force_N"] == pytest.approx(
+            damping * abs(two["impact_velocity_car_m_s"]), rel=0.15), load
+    one = buffer_run(_run(check, "car_buffer_1pad_0kg_held"))
+    two = buffer_run(_run(check, "car_buffer_2pads_0kg_held"))
+    assert max(one["slip_to_rebound_m"], two["slip_to_rebound_m"]) < 1e-3
+    assert two["car_rebound_m_s"] < 0.5 * one["car_rebound_m_s"]
     res = _run(check, "car_buffer_2pads_0kg")
     t, torque = sampled(res, "drive.torque")
     t_imp = buffer_run(res)["impact_s"]

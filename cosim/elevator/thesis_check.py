@@ -37,12 +37,18 @@ from cosim.spec.load import load_spec
 LINES = {"drive.ripple_supply": 15, "drive.ripple_supply2": 8, "drive.ripple_slot": 10,
          "hoisting.sheave_eccentricity_h": 3e-4, "car.flat_roller_depth": 2e-4, **QUIET}
 ONE_PAD, FULL = {"safety.brake2_torque": 0}, {"constants.load": 630}
+# the rope held on the sheave: e^(f pi) = 535, so no tension ratio of a buffer run slips it
+# (ours is an undercut groove's f = 0.2, e^(f pi) = 1.87: the ropes slip over the braked
+# sheave when the counterweight falls back); the thesis' Fig. 51 is a rope that holds
+HELD = {"hoisting.traction_mu": 2.0}
 RUNS = {  # name: (spec, overrides, stop time or None)
     "sag_bounce": ("loadcases/sag_bounce.yaml", {}, None),
     "car_buffer_2pads_0kg": ("loadcases/car_buffer.yaml", {}, None),
     "car_buffer_1pad_0kg": ("loadcases/car_buffer.yaml", ONE_PAD, None),
     "car_buffer_2pads_630kg": ("loadcases/car_buffer.yaml", FULL, None),
     "car_buffer_1pad_630kg": ("loadcases/car_buffer.yaml", {**FULL, **ONE_PAD}, None),
+    "car_buffer_2pads_0kg_held": ("loadcases/car_buffer.yaml", HELD, None),
+    "car_buffer_1pad_0kg_held": ("loadcases/car_buffer.yaml", {**HELD, **ONE_PAD}, None),
     "cwt_buffer_0kg": ("loadcases/cwt_buffer.yaml", {}, None),
     "cwt_buffer_630kg": ("loadcases/cwt_buffer.yaml", FULL, None),
     "nominal": ("elevator1.yaml", {}, 17.5),
@@ -168,22 +174,29 @@ def _sag_rows(res: Results, spec) -> list[Row]:
 
 
 def _car_buffer_rows(results: dict[str, Results], spec) -> list[Row]:
-    m = {k: buffer_run(results[f"car_buffer_{k}"]) for k in ("2pads_0kg", "1pad_0kg",
-                                                              "2pads_630kg", "1pad_630kg")}
+    m = {k: buffer_run(results[f"car_buffer_{k}"]) for k in (
+        "2pads_0kg", "1pad_0kg", "2pads_630kg", "1pad_630kg", "2pads_0kg_held",
+        "1pad_0kg_held")}
     c = spec.constants
     top = spec.components["safety"].parameters["car_buffer_top"]
     start = spec.components["car"].parameters["initial_position"]
     analytic = profile_time(start - top, c["speed"], c["acceleration"], c["jerk"])
     sp = spec.components["safety"].parameters
-    buffer = (f"a polyurethane buffer, F_k = {sp['car_buffer_coefficients']} (c1..c7) scaled "
-              f"to Fig. 52, with Hunt-Crossley hysteresis {sp['car_buffer_hysteresis']:g} s/m "
-              "for an assumed restitution of 0.63; the thesis gives no buffer polynomial or "
-              "damping, nor the brake delays (ours 0.15 / 0.2 s)")
+    mu = spec.components["hoisting"].parameters["traction_mu"]
+    buffer = (f"a Kelvin-Voigt buffer, F_k = {sp['car_buffer_coefficients']} (c1..c7) plus "
+              f"{sp['car_buffer_damping']:g} N.s/m; the thesis gives neither its polynomial "
+              "nor its damping, nor the brake delays (ours 0.15 / 0.2 s)")
     one, two = m["1pad_0kg"], m["2pads_0kg"]
+    h1, h2 = m["1pad_0kg_held"], m["2pads_0kg_held"]
     apart = ("in the thesis car, counterweight and sheave move together at 15.90 s (0.7 m/s "
-             "= 7.2 rad/s x 0.097 m/rad); in ours the ropes slip over the braked sheave "
-             f"({one['slip_to_rebound_m'] or 0:.2f} m by the rebound), so the counterweight "
-             "falls back faster than the car rises and the sheave turns slower; ")
+             "= 7.2 rad/s x 0.097 m/rad): a rope held on the sheave; in ours (groove friction "
+             f"{mu:g}) the ropes slip over the braked sheave ({one['slip_to_rebound_m'] or 0:.2f}"
+             " m by the rebound), so the counterweight falls back faster than the car rises "
+             "and the sheave turns slower; held (the rows 'rope held'): "
+             f"{h1['cwt_min_velocity_m_s']:.2f} m/s, {h1['sheave_max_reverse_rad_s']:.2f} rad/s"
+             "; ")
+    held = (f"traction_mu {HELD['hoisting.traction_mu']:g}: a rope that cannot slip (the "
+            "thesis' Fig. 51, see the rows above); ")
     run = results["car_buffer_2pads_0kg"]
     t_imp = two["impact_s"]
     balance = energy_balance(run, t_imp - 0.3, float(run.time[-1]))
@@ -218,17 +231,36 @@ def _car_buffer_rows(results: dict[str, Results], spec) -> list[Row]:
              f"one pad {one['car_rebound_m_s']:.3f} m/s: either brake stops the sheave "
              "before the rebound, and the ropes then slip over the held sheave "
              f"({two['slip_to_rebound_m'] or 0:.2f} m from impact to the rebound's peak with "
-             "two pads), so traction and the buffer set the rebound and the pads change "
-             f"little; the sheave stops {two['sheave_stop_after_impact_s']:.2f} s after "
-             f"impact with two pads, {one['sheave_stop_after_impact_s']:.2f} s with one"),
+             "two pads): the counterweight's snatch lifts the car through the slip (at "
+             f"groove friction {mu:g} the car side keeps 1 / e^(f pi) of it), so the pads "
+             f"change little; the sheave stops {two['sheave_stop_after_impact_s']:.2f} s "
+             f"after impact with two pads, {one['sheave_stop_after_impact_s']:.2f} s with one"
+             f"; held (the rows 'rope held'): {h2['car_rebound_m_s']:.3f} against "
+             f"{h1['car_rebound_m_s']:.3f} m/s"),
+        _row("Fig. 51", "rope held: car rebound, one pad", "0.7 m/s", h1["car_rebound_m_s"],
+             "m/s", ("abs", 0.15), "predicted", held + f"{h1['car_rebound_after_impact_s']:.2f}"
+             " s after impact (thesis 0.36 s): the counterweight's flight sets it, and with "
+             "it the brake delays (assumed); " + buffer, 0.7),
+        _row("Fig. 51", "rope held: counterweight velocity after impact, one pad", "-0.7 m/s",
+             h1["cwt_min_velocity_m_s"], "m/s", ("abs", 0.15), "predicted", held + buffer,
+             -0.7),
+        _row("Fig. 51", "rope held: sheave speed after impact, one pad", "7.2 rad/s",
+             h1["sheave_max_reverse_rad_s"], "rad/s", (0.8, 1.2), "predicted", held + buffer,
+             7.2),
+        _row("Fig. 51", "rope held: two pads at most half the rebound of one (car, m/s)",
+             "much less", h2["car_rebound_m_s"], "m/s",
+             h2["car_rebound_m_s"] <= 0.5 * h1["car_rebound_m_s"], "predicted",
+             held + f"one pad {h1['car_rebound_m_s']:.3f} m/s; two pads leave the buffer's "
+             f"own rebound ({h2['car_rebound_after_impact_s']:.2f} s after impact), the "
+             "held sheave keeps the counterweight's fall from the car"),
         _row("Fig. 52", "peak car buffer force, 0 kg", "about 4e4 N",
-             two["peak_force_N"], "N", (0.8, 1.2), "calibrated", "the buffer's scale: " +
-             buffer, 4e4),
+             two["peak_force_N"], "N", (0.8, 1.2), "calibrated", "the buffer's damping: c "
+             "times the 1 m/s impact; " + buffer, 4e4),
         _row("Fig. 52", "peak car buffer force, 630 kg", "about 4e4 N",
-             m["2pads_630kg"]["peak_force_N"], "N", (0.8, 1.2), "calibrated",
-             "with the 0 kg peak (their geometric mean is 4e4 N): 1.8x the impact energy "
-             "gives 1.5x the peak for any buffer whose force grows with its compression, so "
-             "both within 20 % of one figure is an edge case; " + buffer, 4e4),
+             m["2pads_630kg"]["peak_force_N"], "N", (0.8, 1.2), "predicted",
+             "the damping's c v at first contact carries the peak whatever the mass (a "
+             "spring alone would give 1.5x the 0 kg peak for 1.8x the impact energy); "
+             + buffer, 4e4),
     ]
 
 

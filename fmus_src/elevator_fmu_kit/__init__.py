@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import os
+from operator import attrgetter
 from typing import Any
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
@@ -25,7 +26,7 @@ _IN = Fmi2Causality.input
 _CAUSALITY = {"input": _IN, "output": _OUT, "parameter": _PAR, "local": Fmi2Causality.local}
 # Attributes of Fmi2Slave that are bookkeeping, not model state.
 _NOT_STATE = frozenset({"vars", "log_queue", "instance_name", "resources", "visible", "guid",
-                        "_md_starts"})
+                        "_md_starts", "_real_gets", "_real_sets"})
 
 
 class CosimSlave(Fmi2Slave):
@@ -103,6 +104,58 @@ class CosimSlave(Fmi2Slave):
         if not path or os.path.isabs(path):
             return path
         return os.path.join(str(self.resources), path)
+
+    # -- fmi2GetReal / fmi2SetReal: resolved once per list of value references -------------
+    # pythonfmu 0.7 looks every variable up, checks its type and calls a lambda per value on
+    # every call (about 1 us a value, the largest part of a step's FMI cost); the master asks
+    # the same lists every step, so each list is resolved to its attribute names once. The
+    # values are those pythonfmu returns and takes, bit for bit; a list holding anything but
+    # plain Reals (a wrong type, an output without a setter) takes pythonfmu's own path and
+    # its error.
+    def get_real(self, vrs):
+        try:
+            return self._real_gets[tuple(vrs)](self)
+        except (AttributeError, KeyError):
+            get = self._resolve_get(tuple(vrs))
+            return get(self) if get else super().get_real(vrs)
+
+    def set_real(self, vrs, values):
+        try:
+            names = self._real_sets[tuple(vrs)]
+        except (AttributeError, KeyError):
+            names = self._resolve_set(tuple(vrs))
+            if names is None:
+                return super().set_real(vrs, values)
+        for name, value in zip(names, values):
+            setattr(self, name, value)
+
+    def _plain_reals(self, vrs: tuple, setting: bool) -> list[str] | None:
+        names = []
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if not isinstance(var, Real) or (setting and var.setter is None):
+                return None
+            names.append(var.local_name)
+        return names
+
+    def _resolve_get(self, vrs: tuple):
+        names = self._plain_reals(vrs, False)
+        if names is None:
+            return None
+        if len(names) == 1:
+            one = attrgetter(names[0])
+            get = lambda s: [float(one(s))]  # noqa: E731
+        else:
+            many = attrgetter(*names)
+            get = lambda s: list(map(float, many(s)))  # noqa: E731
+        self.__dict__.setdefault("_real_gets", {})[vrs] = get
+        return get
+
+    def _resolve_set(self, vrs: tuple) -> list[str] | None:
+        names = self._plain_reals(vrs, True)
+        if names is not None:
+            self.__dict__.setdefault("_real_sets", {})[vrs] = names
+        return names
 
     # -- model description ----------------------------------------------------------------
     def to_xml(self, model_options: dict[str, str] | None = None):

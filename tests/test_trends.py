@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.studies.report import judge, trends
+from cosim.studies.report import STATEMENTS, judge, statements, trends
 
 pd = pytest.importorskip("pandas")
 
@@ -73,6 +73,19 @@ def test_the_table_from_a_study(tmp_path):
     assert got[("roller -> sliding shoes (4.1.3)", "E1 -> E2", "acc_x")] == "agree"
     assert got[("roller -> sliding shoes (4.1.3)", "E1 -> E2", "acc_y")] == "agree"
     assert got[("roller -> sliding shoes (4.1.3)", "E1 -> E2", "acc_z")] == "agree"
+    # the statements: every row of its trends must agree; the study above has no rope,
+    # travel, chain or load-on-rollers cases
+    said = {r["statement"]: r for r in statements(trends(pd.DataFrame(rows)))}
+    assert len(said) == len(STATEMENTS) == 10
+    assert said["balance 50 %: least vertical, lateral unchanged"]["verdict"] == "agree"
+    assert said["balance 50 %: least vertical, lateral unchanged"]["rows"] == 3  # z, x, y
+    low = said["speed 1 -> 0.63 m/s: lateral -50 % or more"]
+    assert (low["verdict"], low["agree"], low["rows"], low["failing"]) == (
+        "disagree", 1, 2, ["E1 acc_y"])
+    assert said["4 -> 6 ropes (E3): vertical about -10 mg, lateral under 1 mg"][
+        "verdict"] == "not run"
+    named = {t for names in STATEMENTS.values() for t in names}
+    assert {r["trend"] for r in trends(pd.DataFrame(rows))} <= named  # no row left out
 
 
 def test_seeds_of_both_cases_pair_and_test_the_change():

@@ -148,6 +148,29 @@ TRENDS = [
      "within", 1.0, "under -1 mg (4.2)"),
 ]
 ACCEL_PEAK = {"E1": -28.5, "E2": -32.8, "E3": -41.7, "E4": -38.8}  # mg, thesis 4.2
+# the thesis' ten statements (issue #23's table), each the trends that make it up: a
+# statement agrees when every row of its trends agrees
+STATEMENTS = {
+    "more load: p2p falls in all axes (roller shoes)": (
+        "more load: p2p falls (roller shoes)",),
+    "sliding shoes: least vertical p2p near half load": (
+        "more load, sliding shoes: least vertical p2p near half load",),
+    "4 -> 6 ropes (E3): vertical about -10 mg, lateral under 1 mg": (
+        "4 -> 6 ropes: vertical p2p falls by about 10 mg",
+        "4 -> 6 ropes: lateral falls by under 1 mg"),
+    "speed 1 -> 0.63 m/s: lateral -50 % or more": (
+        "speed 1 -> 0.63 m/s: lateral p2p -50 % or more",),
+    "speed 1 -> 1.75 m/s: lateral about 2.5x": ("speed 1 -> 1.75 m/s: lateral about 2.5x",),
+    "travel 18 -> 55 m: more lateral and vertical": ("travel 18 -> 55 m: more vibration",),
+    "acceleration 0.5 -> 0.3 m/s²: the acceleration phase's peak falls by 28.5-41.7 mg": (
+        "acceleration 0.5 -> 0.3 m/s²: acceleration-phase peak falls",),
+    "balance 50 %: least vertical, lateral unchanged": (
+        "balancing 50 %: least vertical p2p", "balancing 50 %: lateral unchanged"),
+    "compensation chain 0 -> 3 kg/m: p2p falls, within 1 mg": (
+        "compensation chain 0 -> 3 kg/m: p2p falls, within 1 mg",),
+    "roller -> sliding shoes (4.1.3): sliding x higher, y and z lower": (
+        "roller -> sliding shoes (4.1.3)",),
+}
 SLIDING = ("E2", "E4")  # the thesis' sliding-shoe elevators (Table 3)
 
 
@@ -207,6 +230,21 @@ def trends(table) -> list[dict]:
     return rows
 
 
+def statements(rows: list[dict]) -> list[dict]:
+    """The thesis' ten statements from the trend rows: each with its rows' count, how many
+    agree, and its verdict (agree: every row agrees; no rows: the study lacks its cases)."""
+    out = []
+    for statement, names in STATEMENTS.items():
+        mine = [r for r in rows if r["trend"] in names]
+        agree = sum(r["verdict"] == "agree" for r in mine)
+        verdict = ("not run" if not mine else "agree" if agree == len(mine) else "disagree")
+        failing = sorted({f"{r['elevator']} {r['axis']}" for r in mine
+                          if r["verdict"] != "agree"})
+        out.append({"statement": statement, "rows": len(mine), "agree": agree,
+                    "verdict": verdict, "failing": failing})
+    return out
+
+
 def bar_charts(table, out: Path) -> list[Path]:
     """fig_p2p_acc_{x,y,z}.png: max p2p at constant speed per case (bars per elevator)."""
     from cosim.rides.figures import _plt
@@ -250,6 +288,14 @@ def study_report(out: Path, figures: bool = True) -> list[dict]:
            "where it gives one, and beyond the seeds' spread: a paired t-test at 95 % over "
            "the (direction, seed) pairs both cases ran, or twice the level's spread with one "
            "seed)."]
+    said = statements(rows)
+    (out / "statements.json").write_text(json.dumps(said, indent=1), encoding="utf-8")
+    md += ["", "| statement (thesis 4.2, 4.1.3) | rows agreeing | verdict | rows that do not |",
+           "|---|---|---|---|"]
+    md += [f"| {r['statement']} | {r['agree']} of {r['rows']} | {r['verdict']} | "
+           f"{', '.join(r['failing'])} |" for r in said]
+    md += ["", f"{sum(r['verdict'] == 'agree' for r in said)} of {len(said)} statements "
+           "agree in every row."]
     (out / "trends.md").write_text("\n".join(md) + "\n", encoding="utf-8")
     if figures and "p2p_acc_z_constant_speed_mg" in table:
         bar_charts(table, out)

@@ -158,3 +158,52 @@ def test_a_mass_dropped_on_the_buffer_rebounds_as_an_independent_solver_says(bui
     assert v == pytest.approx(rebound_ref, rel=0.01)
     assert peak == pytest.approx(damp * v0, rel=0.01)
     assert 0.0 < rebound_ref / v0 < 1 / 3
+
+
+_SAME_AS_PYTHONFMU = r'''
+import importlib, sys, tempfile, zipfile
+from pathlib import Path
+from pythonfmu import Fmi2Slave
+from pythonfmu.variables import Integer, Real
+for fmu in sys.argv[1:]:
+    fmu = Path(fmu)
+    folder = Path(tempfile.mkdtemp()) / "resources"
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(folder.parent)
+    sys.path.insert(0, str(folder))
+    slave = getattr(importlib.import_module(fmu.stem), fmu.stem)(
+        instance_name="t", resources=str(folder), visible=False)
+    reals = [vr for vr, v in slave.vars.items() if isinstance(v, Real)]
+    ins = [vr for vr in reals if slave.vars[vr].causality.name == "input"]
+    assert slave.get_real(reals) == Fmi2Slave.get_real(slave, reals), fmu
+    assert slave.get_real(reals[:1]) == Fmi2Slave.get_real(slave, reals[:1]), fmu
+    values = [0.5 + k for k in range(len(ins))]
+    slave.set_real(ins, values)
+    assert Fmi2Slave.get_real(slave, ins) == values, fmu
+    ints = [vr for vr, v in slave.vars.items() if isinstance(v, Integer)]
+    for call in (lambda: slave.get_real(reals[:1] + ints[:1]),
+                 lambda: slave.set_real(ints[:1], [1.0])) if ints else ():
+        try:
+            call()
+        except TypeError as exc:
+            assert "is not of type Real" in str(exc), exc
+        else:
+            raise AssertionError(f"{fmu.stem}: an Integer read or set as a Real")
+    print("same", fmu.stem)
+'''
+
+
+def test_the_kits_real_calls_are_pythonfmus(built, tmp_path):
+    """fmi2GetReal / fmi2SetReal through the kit's resolved lists give and take what
+    pythonfmu's own calls do on the same instance, for every Real of each FMU, one value or
+    all; a list with an Integer in it still fails as pythonfmu fails (a TypeError). Run in a
+    child: the FMUs' modules are imported there, not into this worker."""
+    import subprocess
+    import sys
+
+    fmus = [str(built[n]) for n in ("elevator_controller", "elevator_drive",
+                                     "elevator_hoisting", "elevator_car", "elevator_safety")]
+    run = subprocess.run([sys.executable, "-c", _SAME_AS_PYTHONFMU, *fmus],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.count("same") == 5

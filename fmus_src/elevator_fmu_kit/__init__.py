@@ -110,8 +110,9 @@ class CosimSlave(Fmi2Slave):
     # every call (about 1 us a value, the largest part of a step's FMI cost); the master asks
     # the same lists every step, so each list is resolved to its attribute names once. The
     # values are those pythonfmu returns and takes, bit for bit; a list holding anything but
-    # plain Reals (a wrong type, an output without a setter) takes pythonfmu's own path and
-    # its error.
+    # plain Reals of this object (a wrong type, an output without a setter, a nested name
+    # "sub.x" that pythonfmu reads from an attribute's attribute) takes pythonfmu's own path
+    # and its error.
     def get_real(self, vrs):
         try:
             return self._real_gets[tuple(vrs)](self)
@@ -133,7 +134,7 @@ class CosimSlave(Fmi2Slave):
         names = []
         for vr in vrs:
             var = self.vars.get(vr)
-            if not isinstance(var, Real) or (setting and var.setter is None):
+            if not isinstance(var, Real) or "." in var.name or (setting and var.setter is None):
                 return None
             names.append(var.local_name)
         return names

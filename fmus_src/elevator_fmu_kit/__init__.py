@@ -107,8 +107,8 @@ class CosimSlave(Fmi2Slave):
 
     # -- fmi2GetReal / fmi2SetReal: resolved once per list of value references -------------
     # pythonfmu 0.7 looks every variable up, checks its type and calls a lambda per value on
-    # every call (about 1 us a value, the largest part of a step's FMI cost); the master asks
-    # the same lists every step, so each list is resolved to its attribute names once. The
+    # every call (about 0.5 us a value; its C++ wrapper costs more, and that stays); the
+    # master asks the same lists every step, so each list is resolved to its names once. The
     # values are those pythonfmu returns and takes, bit for bit; a list holding anything but
     # plain Reals of this object (a wrong type, an output without a setter, a nested name
     # "sub.x" that pythonfmu reads from an attribute's attribute) takes pythonfmu's own path

@@ -76,6 +76,8 @@ def test_buffer_runs_cut_the_torque_and_slip_passes_the_counterweights_snatch(ch
     the counterweight's fall from the car: at most half the rebound of one pad, the thesis'
     Fig. 51. The buffer's damping carries its peak force: c v at contact within 15 % at 0
     and 630 kg (a spring alone gives 1.5x between them)."""
+    damping = load_spec(SPECS / "loadcases" / "car_buffer.yaml").components[
+        "safety"].parameters["car_buffer_damping"]
     for load in ("0kg", "630kg"):
         one = buffer_run(_run(check, f"car_buffer_1pad_{load}"))
         two = buffer_run(_run(check, f"car_buffer_2pads_{load}"))
@@ -83,8 +85,6 @@ def test_buffer_runs_cut_the_torque_and_slip_passes_the_counterweights_snatch(ch
         assert two["sheave_max_reverse_rad_s"] < 0.8 * one["sheave_max_reverse_rad_s"], load
         assert min(one["slip_to_rebound_m"], two["slip_to_rebound_m"]) > 0.3, load
         assert two["car_rebound_m_s"] == pytest.approx(one["car_rebound_m_s"], rel=0.15), load
-        damping = load_spec(SPECS / "loadcases" / "car_buffer.yaml").components[
-            "safety"].parameters["car_buffer_damping"]
         assert two["peak_force_N"] == pytest.approx(
             damping * abs(two["impact_velocity_car_m_s"]), rel=0.15), load
     one = buffer_run(_run(check, "car_buffer_1pad_0kg_held"))

@@ -215,44 +215,26 @@ def _car_buffer_rows(results: dict[str, Results], spec) -> list[Row]:
              "against the profile's kinematics to the buffer: "
              f"{start - top:.2f} m at {c['speed']} m/s, {c['acceleration']} m/s², "
              f"{c['jerk']} m/s³", analytic),
-        _row("Fig. 51", "car rebound, one pad", "0.7 m/s", one["car_rebound_m_s"], "m/s",
-             ("abs", 0.15), "predicted", f"{one['car_rebound_after_impact_s']:.2f} s after "
-             "impact (thesis 0.36 s): the counterweight, thrown up on slipping ropes, falls "
-             "back onto its short ropes and its snatch lifts the car; " + buffer, 0.7),
-        _row("Fig. 51", "counterweight velocity after impact, one pad", "-0.7 m/s",
-             one["cwt_min_velocity_m_s"], "m/s", ("abs", 0.15), "predicted", apart + buffer,
-             -0.7),
-        _row("Fig. 51", "sheave speed after impact, one pad", "7.2 rad/s",
-             one["sheave_max_reverse_rad_s"], "rad/s", (0.8, 1.2), "predicted",
-             apart + buffer, 7.2),
-        _row("Fig. 51", "two pads: at most half the rebound of one (car, m/s)", "much less",
-             two["car_rebound_m_s"], "m/s",
-             two["car_rebound_m_s"] <= 0.5 * one["car_rebound_m_s"], "predicted",
-             f"one pad {one['car_rebound_m_s']:.3f} m/s: either brake stops the sheave "
-             "before the rebound, and the ropes then slip over the held sheave "
-             f"({two['slip_to_rebound_m'] or 0:.2f} m from impact to the rebound's peak with "
-             "two pads): the counterweight's snatch lifts the car through the slip (at "
-             f"groove friction {mu:g} the car side keeps 1 / e^(f pi) of it), so the pads "
-             f"change little; the sheave stops {two['sheave_stop_after_impact_s']:.2f} s "
-             f"after impact with two pads, {one['sheave_stop_after_impact_s']:.2f} s with one"
-             f"; held (the rows 'rope held'): {h2['car_rebound_m_s']:.3f} against "
-             f"{h1['car_rebound_m_s']:.3f} m/s"),
-        _row("Fig. 51", "rope held: car rebound, one pad", "0.7 m/s", h1["car_rebound_m_s"],
-             "m/s", ("abs", 0.15), "predicted", held + f"{h1['car_rebound_after_impact_s']:.2f}"
-             " s after impact (thesis 0.36 s): the counterweight's flight sets it, and with "
-             "it the brake delays (assumed); " + buffer, 0.7),
-        _row("Fig. 51", "rope held: counterweight velocity after impact, one pad", "-0.7 m/s",
-             h1["cwt_min_velocity_m_s"], "m/s", ("abs", 0.15), "predicted", held + buffer,
-             -0.7),
-        _row("Fig. 51", "rope held: sheave speed after impact, one pad", "7.2 rad/s",
-             h1["sheave_max_reverse_rad_s"], "rad/s", (0.8, 1.2), "predicted", held + buffer,
-             7.2),
-        _row("Fig. 51", "rope held: two pads at most half the rebound of one (car, m/s)",
-             "much less", h2["car_rebound_m_s"], "m/s",
-             h2["car_rebound_m_s"] <= 0.5 * h1["car_rebound_m_s"], "predicted",
-             held + f"one pad {h1['car_rebound_m_s']:.3f} m/s; two pads leave the buffer's "
-             f"own rebound ({h2['car_rebound_after_impact_s']:.2f} s after impact), the "
-             "held sheave keeps the counterweight's fall from the car"),
+        *_fig51("", one, two, (
+            f"{one['car_rebound_after_impact_s']:.2f} s after impact (thesis 0.36 s): the "
+            "counterweight, thrown up on slipping ropes, falls back onto its short ropes and "
+            "its snatch lifts the car; " + buffer, apart + buffer, apart + buffer,
+            f"one pad {one['car_rebound_m_s']:.3f} m/s: either brake stops the sheave "
+            "before the rebound, and the ropes then slip over the held sheave "
+            f"({two['slip_to_rebound_m'] or 0:.2f} m from impact to the rebound's peak with "
+            "two pads): the counterweight's snatch lifts the car through the slip (at "
+            f"groove friction {mu:g} the car side keeps 1 / e^(f pi) of it), so the pads "
+            f"change little; the sheave stops {two['sheave_stop_after_impact_s']:.2f} s "
+            f"after impact with two pads, {one['sheave_stop_after_impact_s']:.2f} s with one"
+            f"; held (the rows 'rope held'): {h2['car_rebound_m_s']:.3f} against "
+            f"{h1['car_rebound_m_s']:.3f} m/s")),
+        *_fig51("rope held: ", h1, h2, (
+            held + f"{h1['car_rebound_after_impact_s']:.2f} s after impact (thesis 0.36 s): "
+            "the counterweight's flight sets it, and with it the brake delays (assumed); "
+            + buffer, held + buffer, held + buffer,
+            held + f"one pad {h1['car_rebound_m_s']:.3f} m/s; two pads leave the buffer's "
+            f"own rebound ({h2['car_rebound_after_impact_s']:.2f} s after impact), the "
+            "held sheave keeps the counterweight's fall from the car")),
         _row("Fig. 52", "peak car buffer force, 0 kg", "about 4e4 N",
              two["peak_force_N"], "N", (0.8, 1.2), "calibrated", "the buffer's damping: c "
              "times the 1 m/s impact; " + buffer, 4e4),
@@ -261,6 +243,22 @@ def _car_buffer_rows(results: dict[str, Results], spec) -> list[Row]:
              "the damping's c v at first contact carries the peak whatever the mass (a "
              "spring alone would give 1.5x the 0 kg peak for 1.8x the impact energy); "
              + buffer, 4e4),
+    ]
+
+
+def _fig51(label: str, one: dict, two: dict, why: tuple[str, str, str, str]) -> list[Row]:
+    """Fig. 51's four rows (one pad's car rebound, counterweight and sheave speeds; two pads
+    against one) of a pair of buffer runs, each with its reason."""
+    return [
+        _row("Fig. 51", f"{label}car rebound, one pad", "0.7 m/s", one["car_rebound_m_s"],
+             "m/s", ("abs", 0.15), "predicted", why[0], 0.7),
+        _row("Fig. 51", f"{label}counterweight velocity after impact, one pad", "-0.7 m/s",
+             one["cwt_min_velocity_m_s"], "m/s", ("abs", 0.15), "predicted", why[1], -0.7),
+        _row("Fig. 51", f"{label}sheave speed after impact, one pad", "7.2 rad/s",
+             one["sheave_max_reverse_rad_s"], "rad/s", (0.8, 1.2), "predicted", why[2], 7.2),
+        _row("Fig. 51", f"{label}two pads: at most half the rebound of one (car, m/s)",
+             "much less", two["car_rebound_m_s"], "m/s",
+             two["car_rebound_m_s"] <= 0.5 * one["car_rebound_m_s"], "predicted", why[3]),
     ]
 
 

@@ -38,6 +38,8 @@ class CosimSlave(Fmi2Slave):
         super().__init__(**kwargs)
         self._units: dict[str, str] = {}
         self._deps: dict[str, tuple[str, ...]] = {}
+        self._real_gets: dict[tuple, Any] = {}  # value references -> their reader
+        self._real_sets: dict[tuple, list[str]] = {}  # value references -> attribute names
 
     # -- declarations -------------------------------------------------------------------
     def _declare(self, cls, name, causality, start, description, depends_on, tunable):
@@ -115,15 +117,17 @@ class CosimSlave(Fmi2Slave):
     # and its error.
     def get_real(self, vrs):
         try:
-            return self._real_gets[tuple(vrs)](self)
-        except (AttributeError, KeyError):
+            get = self._real_gets[tuple(vrs)]
+        except KeyError:
             get = self._resolve_get(tuple(vrs))
-            return get(self) if get else super().get_real(vrs)
+            if get is None:
+                return super().get_real(vrs)
+        return get(self)
 
     def set_real(self, vrs, values):
         try:
             names = self._real_sets[tuple(vrs)]
-        except (AttributeError, KeyError):
+        except KeyError:
             names = self._resolve_set(tuple(vrs))
             if names is None:
                 return super().set_real(vrs, values)
@@ -149,13 +153,13 @@ class CosimSlave(Fmi2Slave):
         else:
             many = attrgetter(*names)
             get = lambda s: list(map(float, many(s)))  # noqa: E731
-        self.__dict__.setdefault("_real_gets", {})[vrs] = get
+        self._real_gets[vrs] = get
         return get
 
     def _resolve_set(self, vrs: tuple) -> list[str] | None:
         names = self._plain_reals(vrs, True)
         if names is not None:
-            self.__dict__.setdefault("_real_sets", {})[vrs] = names
+            self._real_sets[vrs] = names
         return names
 
     # -- model description ----------------------------------------------------------------

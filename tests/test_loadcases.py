@@ -6,14 +6,16 @@ for the module (about 1 min); the load-case tests read its runs."""
 from __future__ import annotations
 
 import json
+import shutil
 
 import numpy as np
 import pytest
+import yaml
 from elevator_helpers import SPECS, sampled
 
 from cosim import load_spec, read_results
 from cosim.elevator.loadcases import buffer_run, energy_balance, kinetic_energy
-from cosim.elevator.thesis_check import RUNS, thesis_check
+from cosim.elevator.thesis_check import RUNS, run_all, thesis_check
 
 G = 9.81
 # rows where our physics and the thesis' figure part, each with the words of its reason in
@@ -159,3 +161,24 @@ def test_buffer_run_energy_balances(check):
         assert -0.05 * ke < b["error"] < 0.0, (name, b)
         assert abs(b["car_residual"]) < 0.5, name
         assert abs(b["cut_mismatch"]) < 0.015 * ke, name
+
+
+def test_a_kept_run_of_another_model_is_run_again(check, tmp_path):
+    """The check keeps a finished run only where its sidecar's fingerprint is this model's:
+    with every run kept, nothing runs; a sidecar whose fingerprint is another's (a run of an
+    older model) is run again, and gives the bits of the run it replaces (same spec, seed)."""
+    shutil.copytree(check[0] / "runs", tmp_path / "runs")
+    ran: list[str] = []
+    run_all(tmp_path, ran.append)
+    assert ran == []
+    side = tmp_path / "runs" / "parked.yaml"
+    text = side.read_text(encoding="utf-8")
+    mark = yaml.safe_load(text)["fingerprint"]
+    side.write_text(text.replace(mark, "0" * 64), encoding="utf-8")
+    results = run_all(tmp_path, ran.append)
+    assert len(ran) == 1 and ran[0].startswith("running parked") and "another model" in ran[0]
+    assert yaml.safe_load(side.read_text(encoding="utf-8"))["fingerprint"] == mark
+    before = _run(check, "parked")
+    for col in ("car.acc_z", "car.position"):
+        np.testing.assert_array_equal(sampled(results["parked"], col)[1],
+                                      sampled(before, col)[1])

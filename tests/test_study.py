@@ -23,8 +23,8 @@ from cosim.studies.spec import load_study
 SHORT = "controller.landings=0 6"  # a 6 m ride: 15 s simulated, 3 s at constant speed
 
 
-def _study(tmp_path, name, cases, **extra):
-    doc = {"name": name, "bases": {"E1": str(SPECS / "elevator1.yaml")},
+def _study(tmp_path, name, cases, base=SPECS / "elevator1.yaml", **extra):
+    doc = {"name": name, "bases": {"E1": str(base)},
            "variants": {"one_at_a_time": cases}, "directions": ["down"],
            "measures": ["p2p", "kinematics", "bands"], **extra}
     path = tmp_path / f"{name}.yaml"
@@ -33,9 +33,11 @@ def _study(tmp_path, name, cases, **extra):
 
 
 def test_local_cluster_resume_and_a_failing_variant(tmp_path):
+    base = tmp_path / "e1.yaml"  # a base of the user's own, changed below
+    base.write_text(yaml.safe_dump({"extends": str(SPECS / "elevator1.yaml")}))
     path = _study(tmp_path, "small", {"default": [SHORT],
                                       "load_630": [SHORT, "constants.load=630"],
-                                      "bad": [SHORT, "car.no_such_parameter=1"]})
+                                      "bad": [SHORT, "car.no_such_parameter=1"]}, base=base)
     out = tmp_path / "out"
     m = run_study(path, out, workers=2, progress=False, log=lambda _: None)
     assert m["variants"] == 3 and m["ok"] == 2 and m["failed"] == ["E1__bad__down__s1"]
@@ -58,6 +60,17 @@ def test_local_cluster_resume_and_a_failing_variant(tmp_path):
     again = run_study(path, out, workers=2, progress=False, log=lambda _: None)
     assert again["ran_now"] == 1  # only the failed one is tried again
     assert (out / "variants" / "E1__default__down__s1.json").stat().st_mtime_ns == stamp
+    # the base changed (softer pads): every record kept is of another model, so all run again
+    base.write_text(yaml.safe_dump({"extends": str(SPECS / "elevator1.yaml"),
+                                    "components": {"car": {"parameters": {
+                                        "pad_stiffness": 3.0e6}}}}))
+    lines: list[str] = []
+    third = run_study(path, out, workers=2, progress=False, log=lines.append)
+    assert third["ran_now"] == 3 and third["ok"] == 2
+    assert "3 of them kept from a failed run or another model" in lines[0]
+    after = pd.read_parquet(out / "results.parquet").set_index("id")
+    assert after.loc["E1__default__down__s1", "p2p_acc_z_constant_speed_mg"] != \
+        table.set_index("id").loc["E1__default__down__s1", "p2p_acc_z_constant_speed_mg"]
 
 
 def _free_port() -> int:

@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
 from scipy.signal import welch
 
 from cosim.elevator import QUIET
@@ -27,7 +28,7 @@ from cosim.elevator.loadcases import (
     sag_bounce,
 )
 from cosim.master.results import Results, read_results
-from cosim.master.run import simulate
+from cosim.master.run import fingerprint, prepare, simulate
 from cosim.resources import SPECS
 from cosim.spec.load import load_spec
 
@@ -74,19 +75,33 @@ class Row:
 
 
 def run_all(out: Path, progress: Callable[[str], None] = print) -> dict[str, Results]:
-    """Run every case into out/runs (a finished run is kept and not run again)."""
+    """Run every case into out/runs. A run finished before is kept only where its sidecar's
+    fingerprint is this run's (the same spec, changes, FMUs and experiment): a run of
+    another model is run again, never reported as this one's."""
     runs = out / "runs"
     runs.mkdir(parents=True, exist_ok=True)
     results = {}
     for name, (spec, sets, stop) in RUNS.items():
         csv = runs / f"{name}.csv"
-        side = csv.with_suffix(".yaml")
-        done = side.is_file() and "status: completed" in side.read_text(encoding="utf-8")
-        if not done:
-            progress(f"running {name} ({spec} {' '.join(f'{k}={v}' for k, v in sets.items())})")
-            simulate(SPECS / spec, csv, overrides=sets, stop_time=stop)
+        plan = prepare(SPECS / spec, overrides=sets, stop_time=stop)
+        kept = _sidecar(csv.with_suffix(".yaml"))
+        if kept.get("status") != "completed" or kept.get("fingerprint") != fingerprint(plan):
+            why = "" if not kept else f", the kept one {kept.get('status')}" if \
+                kept.get("status") != "completed" else ", the kept one of another model"
+            progress(f"running {name} ({spec} "
+                     f"{' '.join(f'{k}={v}' for k, v in sets.items())}{why})")
+            simulate(plan, csv)
         results[name] = read_results(csv)
     return results
+
+
+def _sidecar(path: Path) -> dict:
+    """A kept run's sidecar, or {} where there is none or it does not parse."""
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError):
+        return {}
+    return doc if isinstance(doc, dict) else {}
 
 
 def _spectrum(res: Results, channel: str) -> tuple[np.ndarray, np.ndarray]:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import signal
 import threading
@@ -93,10 +95,22 @@ def simulate_in_memory(spec: SystemSpec | str | Path | Plan, *,
     return recorder.results(), plan
 
 
+def fingerprint(plan: Plan) -> str:
+    """What a run's results follow from, as one sha256: the spec as merged with its changes,
+    the experiment (times, step, algorithm, seed) and each FMU file's hash. Two plans with
+    the same fingerprint give the same bits; a kept run whose sidecar carries another is
+    stale (the model or the spec changed since)."""
+    exp = plan.spec.experiment
+    doc = {"spec": plan.spec.raw, "fmus": {c: i.sha256 for c, i in plan.infos.items()},
+           "experiment": [exp.start, exp.stop, exp.step, exp.algorithm, exp.seed]}
+    return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()
+
+
 def _meta(plan: Plan) -> dict:
     exp = plan.spec.experiment
     return {
         "package_version": __version__,
+        "fingerprint": fingerprint(plan),
         "spec": str(plan.spec.file),
         "name": plan.spec.name,
         "experiment": {"start": exp.start, "stop": exp.stop, "step": exp.step,

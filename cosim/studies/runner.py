@@ -39,6 +39,17 @@ RECORD = [(list(SERIES), 0.001), (["drive.torque"], 0.01)]  # what the measures 
 KEPT = SERIES + ("drive.torque",)  # the series kept (keep_series): a recording's channels
 
 
+def _code_hash(*paths: Path) -> str:
+    """sha256 over the sources of these files and folders' modules, in a fixed order."""
+    files = sorted(f for p in paths for f in ([p] if p.is_file() else p.glob("*.py")))
+    return hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest()
+
+
+# the measuring code a variant's measures come from (this module, the ride analysis): a
+# record measured by other code is run again on resume, not mixed into the table
+MEASURED_BY = _code_hash(Path(__file__), Path(__file__).parents[1] / "rides")
+
+
 def measures_of(ride, wanted: list[str]) -> dict[str, float]:
     """The study's measures of one ride: p2p per axis and phase (thesis filters, mg), the
     kinematics, band RMS per axis at constant speed (mg), and statics: the lateral means at
@@ -140,9 +151,12 @@ def run_variant(v: dict, base: str, out: str, measures: list[str], keep_series: 
 
 
 def _record_head(v: dict, worker: int) -> dict:
-    """What every variant record starts with: the variant and the worker that ran it."""
-    return {**{k: v[k] for k in ("id", "base", "case", "direction", "seed", "label")},
-            "sets": v["sets"], "params": v["params"], "worker_pid": worker}
+    """What every variant record starts with: the variant, what it ran on (its base's
+    fingerprint, the measuring code's hash) and the worker that ran it."""
+    return {**{k: v[k] for k in ("id", "base", "case", "direction", "seed", "label", "stop")},
+            "sets": v["sets"], "params": v["params"],
+            "base_fingerprint": v.get("base_fingerprint"), "measured_by": MEASURED_BY,
+            "worker_pid": worker}
 
 
 _EXTRACTED: set[str] = set()
@@ -214,14 +228,22 @@ def _plan(base: str, v: dict):
     return prepare(spec, stop_time=v["stop"], seed=v["seed"])
 
 
-def finished(out: Path, vid: str) -> bool:
-    path = out / "variants" / f"{vid}.json"
+def finished(out: Path, v: Variant, base_fingerprint: str) -> bool:
+    """Whether a kept record is this variant's result: it ran ok, on this base (the same
+    merged spec and FMUs: `base_fingerprint`), with this variant's changes, stop and seed,
+    and its measures came from this package's measuring code."""
+    path = out / "variants" / f"{v.id}.json"
     if not path.is_file():
         return False
     try:
-        return json.loads(path.read_text(encoding="utf-8")).get("status") == "ok"
+        rec = json.loads(path.read_text(encoding="utf-8"))
     except ValueError:
         return False
+    return (rec.get("status") == "ok" and rec.get("base_fingerprint") == base_fingerprint
+            and rec.get("measured_by") == MEASURED_BY and rec.get("stop") == v.stop
+            and rec.get("seed") == v.seed
+            and json.dumps(rec.get("sets"), sort_keys=True, default=str)
+            == json.dumps(v.sets, sort_keys=True, default=str))
 
 
 class Progress:
@@ -276,12 +298,14 @@ def _client(workers: int | None, scheduler: str | None, security=None,
     return Client(cluster), cluster
 
 
-def _prebuild(study: Study) -> dict[str, dict[str, str]]:
-    """Build every base's FMUs once, on the client; their hashes for the manifest."""
-    from cosim.master.run import prepare
+def _prebuild(study: Study) -> tuple[dict[str, dict[str, str]], dict[str, str]]:
+    """Build every base's FMUs once, on the client: their hashes for the manifest, and each
+    base's fingerprint (its merged spec and FMUs: `cosim.master.run.fingerprint`)."""
+    from cosim.master.run import fingerprint, prepare
 
-    return {label: {c: i.sha256 for c, i in prepare(path).infos.items()}
-            for label, path in study.bases.items()}
+    plans = {label: prepare(path) for label, path in study.bases.items()}
+    return ({label: {c: i.sha256 for c, i in p.infos.items()} for label, p in plans.items()},
+            {label: fingerprint(p) for label, p in plans.items()})
 
 
 def run_study(path: str | Path, out: str | Path, workers: int | None = None,
@@ -297,14 +321,17 @@ def run_study(path: str | Path, out: str | Path, workers: int | None = None,
     if study.keep_series:
         (out / "series").mkdir(exist_ok=True)
     variants = study.variants()
-    todo = [v for v in variants if not finished(out, v.id)]
+    fmus, prints = _prebuild(study)
+    todo = [v for v in variants if not finished(out, v, prints[v.base])]
+    stale = sum((out / "variants" / f"{v.id}.json").is_file() for v in todo)
     log(f"{study.name}: {len(variants)} variants, {len(variants) - len(todo)} finished "
-        f"before, {len(todo)} to run")
-    fmus = _prebuild(study)
+        f"before, {len(todo)} to run"
+        + (f" ({stale} of them kept from a failed run or another model, spec, changes or "
+           f"measuring code)" if stale else ""))
     t0 = time.perf_counter()
     if todo:
         _dispatch(study, todo, out, workers, (scheduler, security, worker_wait), progress,
-                  len(variants) - len(todo))
+                  len(variants) - len(todo), prints)
     wall = time.perf_counter() - t0
     table = collect(out, variants)
     manifest = {"study": study.name, "file": str(study.file),
@@ -322,12 +349,13 @@ def run_study(path: str | Path, out: str | Path, workers: int | None = None,
 
 
 def _dispatch(study: Study, todo: list[Variant], out: Path, workers, where: tuple, progress,
-              skipped: int) -> None:
+              skipped: int, prints: dict[str, str]) -> None:
     from distributed import as_completed
 
     client, cluster = _client(workers, *where)
     try:
-        futures = [client.submit(run_variant, asdict(v), str(study.bases[v.base]), str(out),
+        futures = [client.submit(run_variant, {**asdict(v), "base_fingerprint": prints[v.base]},
+                                 str(study.bases[v.base]), str(out),
                                  study.measures, study.keep_series, key=f"variant-{v.id}",
                                  pure=False) for v in todo]
         bar = Progress(len(todo) + skipped, skipped) if progress else None

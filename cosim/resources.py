@@ -5,6 +5,7 @@ them as a checkout does; and where FMUs are built (`build_dir`)."""
 
 from __future__ import annotations
 
+import hashlib
 import os
 from importlib.resources import files
 from pathlib import Path
@@ -28,3 +29,17 @@ def build_dir() -> Path:
         return CHECKOUT / "build"
     cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     return cache / "elevator-cosim" / "build"
+
+
+def code_fingerprint() -> str:
+    """sha256 (first 12 hex digits) of what a result can follow from besides its inputs: the
+    package's modules, the FMU sources, the specs and the benchmark's truth, file by file in
+    a fixed order. Results of two checkouts with the same fingerprint came from the same
+    code; a resumed run that mixes two says so."""
+    h = hashlib.sha256()
+    root = Path(__file__).resolve().parent
+    for base in (root, FMUS_SRC, SPECS, TRUTH):
+        for f in sorted(p for p in base.rglob("*") if p.is_file() and "__pycache__" not in
+                        p.parts and p.suffix in (".py", ".yaml", ".csv")):
+            h.update(str(f.relative_to(base)).encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:12]

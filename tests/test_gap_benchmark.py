@@ -177,7 +177,7 @@ def test_the_scores_do_not_flatter():
     """A miss counts: its held-out shrink is 0 (not left out of the median), and its truth
     parameters are outside 2 sd (not dropped); so is a parameter a confusable twin was
     fitted in place of. A band localises only where it holds the true frequency."""
-    from cosim.benchmark.score import score, summarise
+    from cosim.benchmark.score import headline, score, summarise
     from cosim.diagnosis.catalogue import load_catalogue
 
     cat = load_catalogue()
@@ -196,6 +196,11 @@ def test_the_scores_do_not_flatter():
     assert s["median_held_shrink"] == pytest.approx(0.9)  # 0.9, 0.9 and the miss's 0
     assert s["parameters_within_1sd"] == pytest.approx(1 / 3)
     assert s["parameters_within_2sd"] == pytest.approx(1 / 3)
+    s["seed"], s["code"] = 1, "abc"  # the cases a resume kept from other code: said, counted
+    assert "MIXED" not in headline({**s, **summarise([{**r, "code": "abc"} for r in rows])})
+    mixed = summarise([{**r, "code": c} for r, c in zip(rows, ("abc", "abc", "old"))])
+    assert mixed["code_versions"] == {"abc": 2, "old": 1}
+    assert "MIXED CODE: 2 cases on abc, 1 cases on old" in headline({**s, **mixed})
     at = {"channels": ["acc_z"], "frequency": 13.65}
     for band, ok in (("band_12.5Hz", True), ("band_16Hz", False), ("band_10Hz", False)):
         place = [{"where": ["fit", "acc_z", "constant_speed", band]}]

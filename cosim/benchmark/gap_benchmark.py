@@ -29,6 +29,7 @@ from cosim.diagnosis.catalogue import load_catalogue
 from cosim.diagnosis.result import DiagnosisResult
 from cosim.diagnosis.runs import plain_value
 from cosim.errors import BenchmarkError, CosimError
+from cosim.resources import code_fingerprint
 from cosim.spec.load import load_spec
 
 # -- the truth's book ------------------------------------------------------------------------
@@ -165,7 +166,8 @@ def gap_benchmark(out: Path, n_cases: int | None = None, seed: int | None = None
                                  f"{', '.join(c.id for c in cases)})")
         cases = [c for c in cases if any(c.id.startswith(o) for o in only)]
     cases = cases[:n_cases] if n_cases else cases
-    log(f"gap benchmark: {len(cases)} cases, seed {seed}, truth {book['_dir']}")
+    code = code_fingerprint()  # each case's row says which code scored it
+    log(f"gap benchmark: {len(cases)} cases, seed {seed}, truth {book['_dir']}, code {code}")
     t0 = time.perf_counter()
     todo = [c for c in cases if not (out / "cases" / c.id / "score.json").is_file()]
     rides = _truth_rides(todo, specs, book, out, workers, seed) if todo else {}
@@ -181,7 +183,8 @@ def gap_benchmark(out: Path, n_cases: int | None = None, seed: int | None = None
                 r = DiagnosisResult.from_json(json.loads(
                     (folder / "diagnosis" / "diagnosis.json").read_text()))
                 row = {**score(c, r, catalogue), "seconds": row["seconds"],
-                       "truth_observability": row.get("truth_observability")}
+                       "truth_observability": row.get("truth_observability"),
+                       "code": row.get("code")}  # the diagnosis' code, not the scoring's
                 done.write_text(json.dumps(row, indent=1, default=str))
             rows.append(row)
             continue
@@ -207,12 +210,12 @@ def gap_benchmark(out: Path, n_cases: int | None = None, seed: int | None = None
         finally:  # the truth beside the recordings only once the diagnosis has run
             (folder / "truth.json").write_text(json.dumps(asdict(c), indent=1))
         row = {**score(c, r, catalogue), "seconds": time.perf_counter() - t1,
-               "truth_observability": seen}
+               "truth_observability": seen, "code": code}
         done.write_text(json.dumps(row, indent=1, default=str))
         rows.append(row)
         log(line(row))
     summary = summarise(rows)
-    summary.update(seed=seed, truth_seconds=truth_s, cases=rows)
+    summary.update(seed=seed, truth_seconds=truth_s, cases=rows, code=code)
     (out / "benchmark.json").write_text(json.dumps(summary, indent=1, default=str))
     (out / "benchmark.md").write_text(markdown(summary), encoding="utf-8")
     log(headline(summary))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import statistics
+from collections import Counter
 
 from cosim.benchmark.cases import Case
 from cosim.benchmark.observability import OBSERVABLE as TRUTH_OBSERVABLE
@@ -87,6 +88,8 @@ def _localised(where: list[dict], truth: dict) -> bool:
 
 
 def summarise(rows: list[dict]) -> dict:
+    # which code scored the cases (a resume may have kept cases of other code)
+    versions = dict(Counter(r.get("code") or "unknown" for r in rows if "failed" not in r))
     failed = [r["case"] for r in rows if "failed" in r]
     rows = [r for r in rows if "failed" not in r]
 
@@ -108,6 +111,7 @@ def summarise(rows: list[dict]) -> dict:
         zs = [z for r in rs for z in (r.get("z") or {}).values()]
         return sum(z <= k for z in zs) / len(zs) if zs else math.nan
     return {
+        "code_versions": versions,
         "n": len(rows), "kinds": {k: sum(r["kind"] == k for r in rows) for k in KINDS},
         "n_scored": len(scored),
         "top1": share(r["top1"] for r in scored),
@@ -182,7 +186,17 @@ def headline(s: dict) -> str:
             f"localised {pct(s['localised'])}, false attributions {s['false_attributions']}, "
             f"median {s['median_simulations']} simulations and {s['median_seconds']:.0f} s a "
             f"case (at most {s['max_simulations']} and {s['max_seconds']:.0f} s)"
-            + (f"; {len(s['failed'])} failed: {', '.join(s['failed'])}" if s["failed"] else ""))
+            + (f"; {len(s['failed'])} failed: {', '.join(s['failed'])}" if s["failed"] else "")
+            + _mixed(s))
+
+
+def _mixed(s: dict) -> str:
+    """Where a resume put cases of other code beside this run's: how many of each."""
+    versions = s.get("code_versions") or {}
+    if len(versions) < 2:
+        return ""
+    return ("; MIXED CODE: " + ", ".join(f"{n} cases on {v}" for v, n in versions.items())
+            + f" (this run's code: {s.get('code')})")
 
 
 def markdown(s: dict) -> str:

@@ -8,6 +8,9 @@
 # bounds. signature: where it shows. observability: what makes it visible; confusable: what
 # else looks like it, and what tells them apart. rides (optional): the only kinds of ride
 # that can show it (normal ride, buffer run, emergency stop, brake test; default all).
+# channels: the recording's channels where it can show (the diagnosis probes an effect
+# only where one of them carries a gap; benchmarks/bench_footprints.py checks at the
+# bounds that an effect moves no other beyond its noise).
 # tolerances: what the nominal model cannot know better (1 sd, relative), with its reason:
 # the diagnosis jitters them in its replicate runs, so a gap they explain is no gap.
 tolerances:
@@ -24,6 +27,7 @@ effects:
   rail_misalignment:
     what: The guide rails are straighter or more crooked than the profile modelled, per axis.
     status: in the FMUs
+    channels: [acc_x, acc_y]   # the shoes' forces are lateral
     parameters:
       car.rail_scale_x: {unit: "1", neutral: 0.7, bounds: [0.0, 3.0]}
       car.rail_scale_y: {unit: "1", neutral: 0.4, bounds: [0.0, 3.0]}
@@ -35,6 +39,7 @@ effects:
   rail_joint_step:
     what: A step offset between two rail sections at one joint.
     status: in the FMUs
+    channels: [acc_x, acc_y]   # as the rails
     parameters:
       car.rail_step_height: {unit: m, neutral: -1.0e9, bounds: [0.0, 75.0], located: height}
       car.rail_step: {unit: m, neutral: 0.0, bounds: [-0.003, 0.003]}
@@ -53,6 +58,7 @@ effects:
   sheave_eccentricity:
     what: Radial run-out of the traction sheave, once per sheave revolution (1.87 Hz at 1 m/s).
     status: in the FMUs
+    channels: [acc_z, motor_torque]   # the ropes' length at the sheave's order
     parameters:
       # the groove centre's offset as a vector (horizontal, vertical at the start): both
       # enter the ride linearly, so the phase is fitted from any start
@@ -66,6 +72,7 @@ effects:
   supply_torque_ripple:
     what: Air-gap torque harmonic at the supply frequency (pole pairs x rotation) and its 2nd harmonic.
     status: in the FMUs
+    channels: [acc_z, motor_torque]   # the air-gap torque, up the ropes
     parameters:
       drive.ripple_supply: {unit: N.m, neutral: 0.0, bounds: [0.0, 30.0]}
       drive.ripple_supply2: {unit: N.m, neutral: 0.0, bounds: [0.0, 30.0]}
@@ -75,6 +82,7 @@ effects:
   slot_torque_ripple:
     what: Cogging / slot harmonic of the torque (slots x rotation).
     status: in the FMUs
+    channels: [acc_z, motor_torque]   # as the supply ripple
     parameters:
       drive.ripple_slot: {unit: N.m, neutral: 0.0, bounds: [0.0, 30.0]}
     signature: a line at 67.4 Hz at 1 m/s in drive.torque and acc_z
@@ -83,6 +91,7 @@ effects:
   rope_stiffness:
     what: The ropes' axial stiffness differs (ageing; the thesis' 0.6 near the lowest floor).
     status: in the FMUs
+    channels: [acc_z, motor_torque, position, velocity]   # the car on its ropes, the stretch
     parameters:
       hoisting.rope_factor: {unit: "1", neutral: 1.0, bounds: [0.4, 1.5]}
     signature: the car's vertical mode (4.6-7.8 Hz along the shaft) shifts by sqrt(factor)
@@ -91,6 +100,7 @@ effects:
   floor_mode:
     what: The floor's local eigenfrequency and damping differ.
     status: in the FMUs
+    channels: [acc_z]   # the floor under the sensor
     parameters:
       car.floor_frequency: {unit: Hz, neutral: 87.0, bounds: [60.0, 120.0]}
       car.floor_damping_ratio: {unit: "1", neutral: 0.03, bounds: [0.005, 0.2]}
@@ -100,6 +110,7 @@ effects:
   motor_mount_stiffness:
     what: The bed-plate / motor mount is stiffer or softer (shifts the ~24 Hz mode).
     status: in the FMUs
+    channels: [acc_z, motor_torque]   # the machine on its bed plate, the ropes
     parameters:
       hoisting.mount_stiffness: {unit: N/m, neutral: 5.6e6, bounds: [1.0e6, 2.0e7]}
     signature: the acc_z peak near 24 Hz moves as the square root of the stiffness
@@ -108,6 +119,7 @@ effects:
   guide_shoe_friction:
     what: Friction between shoes and rails (lack of lubrication).
     status: in the FMUs
+    channels: [motor_torque, acc_z]   # a force along the rails
     parameters:
       car.shoe_mu: {unit: "1", neutral: 0.05, bounds: [0.0, 0.4]}
     signature: motor torque offset at constant speed, opposite in up and down runs
@@ -117,6 +129,7 @@ effects:
     what: The roller guides' opposed rollers are preloaded (about 1 mm in reality, none in the
       thesis' model); beyond the preload one roller lifts off and the shoe's stiffness halves.
     status: in the FMUs
+    channels: [motor_torque, acc_z, acc_x, acc_y]   # friction along, stiffness across
     parameters:
       car.roller_preload: {unit: m, neutral: 0.0, bounds: [0.0, 0.003]}
     signature: "more shoe friction at any displacement (normal force k p per shoe and axis):
@@ -130,6 +143,7 @@ effects:
     what: Sliding guide shoes with free play (about 1 mm in x in reality) that strike the rail
       at each side.
     status: in the FMUs
+    channels: [acc_x, acc_y]   # the car's lateral guidance
     parameters:
       car.shoe_clearance_x: {unit: m, neutral: 0.0, bounds: [0.0, 0.003]}
       car.shoe_clearance_y: {unit: m, neutral: 0.0, bounds: [0.0, 0.003]}
@@ -142,6 +156,7 @@ effects:
     what: A flat spot on one guide roller, an impulse once per roller revolution, v / (pi d);
       a roller of about 72 mm explains the thesis' 4.45 Hz line.
     status: in the FMUs
+    channels: [acc_x, acc_y]   # one shoe's lateral force
     parameters:
       car.flat_roller_depth: {unit: m, neutral: 0.0, bounds: [0.0, 0.001]}
       car.flat_roller_diameter: {unit: m, neutral: 0.072, bounds: [0.064, 0.08]}  # the
@@ -157,6 +172,7 @@ effects:
   brake_torque:
     what: The brake holds with another torque (number of pads).
     status: in the FMUs
+    channels: [acc_z, motor_torque, position, velocity]   # the stop
     parameters:
       safety.brake1_torque: {unit: N.m, neutral: 350.0, bounds: [0.0, 800.0]}
       safety.brake2_torque: {unit: N.m, neutral: 350.0, bounds: [0.0, 800.0]}
@@ -168,6 +184,7 @@ effects:
   load_imbalance:
     what: The in-car load sits off centre, tilting the car and preloading the shoes.
     status: in the FMUs
+    channels: [acc_x, acc_y, motor_torque]   # a static tilt, the shoes' friction
     parameters:
       car.load_offset_x: {unit: m, neutral: 0.0, bounds: [-0.5, 0.5]}
       car.load_offset_y: {unit: m, neutral: 0.0, bounds: [-0.5, 0.5]}
@@ -177,6 +194,7 @@ effects:
   counterweight_mass:
     what: The counterweight mass differs (balancing ratio).
     status: in the FMUs
+    channels: [motor_torque, acc_z, position, velocity]   # the torque's level, the speed loop
     parameters:
       constants.balance: {unit: "1", neutral: 0.3333333333333333, bounds: [0.2, 0.6]}
     signature: motor torque offset, the same sign up and down; vertical p2p least near 50 %
@@ -185,6 +203,7 @@ effects:
   profile_mismatch:
     what: The drive's real speed, acceleration and jerk differ from the nominal profile.
     status: in the FMUs
+    channels: [position, velocity, acc_z, motor_torque, acc_x, acc_y]   # the whole ride
     parameters:
       constants.speed: {unit: m/s, neutral: 1.0, bounds: [0.3, 2.0]}
       constants.acceleration: {unit: m/s2, neutral: 0.5, bounds: [0.2, 1.2]}
@@ -195,6 +214,7 @@ effects:
   sensor_tilt:
     what: The accelerometer is mounted tilted on the floor (gravity leaks into the lateral axes).
     status: in the FMUs
+    channels: [acc_x, acc_y]   # g and the car's acceleration into the lateral axes
     parameters:
       car.sensor_tilt_x: {unit: rad, neutral: 0.0, bounds: [-0.05, 0.05]}
       car.sensor_tilt_y: {unit: rad, neutral: 0.0, bounds: [-0.05, 0.05]}

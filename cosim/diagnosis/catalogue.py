@@ -16,6 +16,8 @@ from cosim.spec.yamlsrc import YamlError, load_yaml, plain
 _KEYS = {"what", "status", "parameters", "signature", "observability", "confusable"}
 STATUS = ("in the FMUs", "to build")
 RIDES = ("normal ride", "buffer run", "emergency stop", "brake test")  # `rides:`, optional
+# `channels:` (an effect in the FMUs): where it can show, of a recording's channels
+CHANNELS = ("acc_x", "acc_y", "acc_z", "motor_torque", "position", "velocity")
 
 
 def load_catalogue(path: Path = CATALOGUE) -> dict[str, dict]:
@@ -39,6 +41,11 @@ def load_catalogue(path: Path = CATALOGUE) -> dict[str, dict]:
         if e.get("status") not in STATUS:
             problems.append(f"{where}: effects.{name}.status: {e.get('status')!r} (valid: "
                             f"{', '.join(STATUS)})")
+        chans = e.get("channels")
+        if e.get("status") == "in the FMUs" and (not isinstance(chans, list) or not chans or
+                                                 not set(chans) <= set(CHANNELS)):
+            problems.append(f"{where}: effects.{name}.channels: {chans!r} (valid: a list of "
+                            f"the channels it can show in, of {', '.join(CHANNELS)})")
         bad = [r for r in e.get("rides") or RIDES if r not in RIDES]
         if bad:
             problems.append(f"{where}: effects.{name}.rides: {bad} (valid: "

@@ -10,10 +10,12 @@ The engine orders the parts and keeps the budget; each part is its own module:
    ride and the check the second (`gap.metric.PARTS`), and it says so.
 2. `position`: where a lateral gap is significant, the rail height of an effect that acts at
    one (a rail joint's step) fitted on every shoe pass (one template run per recording).
-3. `screening`: each catalogue effect simulated once at a probe severity; its change of the
-   features predicts how far it would close J.
+3. `screening`: each catalogue effect that can show in a channel carrying a gap
+   (`by_channel`) simulated once at a probe severity; its change of the features predicts
+   how far it would close J.
 4. `fitting`: the shortlist's severities fitted on the fitting recordings.
-5. `pairs`: where the best leaves a significant gap, a second effect fitted jointly with it.
+5. `pairs`: where the best of the first `pair_after` fits leaves a significant gap, a second
+   effect fitted jointly with it, before the rest of the shortlist is fitted.
 6. Held out (here): every candidate whose fit could name it, run on the held-out
    recordings; `verdict` names a cause only where they confirm it.
 7. The named cause's fit refined with what the budget leaves (here), and its sd from the
@@ -39,7 +41,7 @@ from cosim.diagnosis.position import fit_passes
 from cosim.diagnosis.residual import left_z, where
 from cosim.diagnosis.result import Candidate, DiagnosisResult
 from cosim.diagnosis.runs import Recording, Runs, Simulations
-from cosim.diagnosis.screening import Screening
+from cosim.diagnosis.screening import Screening, by_channel
 from cosim.diagnosis.thresholds import THRESHOLDS, Thresholds
 from cosim.diagnosis.uncertainty import Uncertainty
 from cosim.diagnosis.verdict import names, verdict
@@ -100,20 +102,26 @@ class Diagnosis:
         normal = all(len(kinematics(r.ride)["phases"]) > 2 for r in fits + holds)
         result.positions = fit_passes(runs, base, self.catalogue, self.exclude)
         runs.stage("positions")
-        effects = effects_from(self.catalogue, runs.spec, self.exclude, result.positions,
-                               {"normal ride"} if normal else None, t.probe)
+        effects = by_channel(effects_from(self.catalogue, runs.spec, self.exclude,
+                                          result.positions, {"normal ride"} if normal
+                                          else None, t.probe),
+                             self.catalogue, base, t, runs.log)
         ranking = sorted(Screening(runs, base).screen(effects, base.r0, seed),
                          key=lambda s: -s["predicted_shrink"])
         runs.stage("screening")
         fitter = Pairs(runs, base)
         short = [s for s in ranking if s["predicted_shrink"] > t.shortlist_shrink][:t.shortlist]
-        cands = [c for c in (fitter.fit(s["effect"], s, base.r0, seed) for s in short) if c]
+        cands = [c for c in (fitter.fit(s["effect"], s, base.r0, seed)
+                             for s in short[:t.pair_after]) if c]
+        pair = None
         if cands:  # a second effect on top of the best one, where it leaves a gap
             best = min(cands, key=lambda c: c.fit_j)
             pair = fitter.second(best, ranking, base.r0, seed, cands) \
                 if left_gap(best.res, base, t) else None
-            if pair is not None:
-                cands.append(pair)
+        cands += [c for c in (fitter.fit(s["effect"], s, base.r0, seed)
+                              for s in short[t.pair_after:]) if c]
+        if pair is not None:
+            cands.append(pair)
         runs.stage("fits")
         self._held_out(cands, base, seed)
         runs.stage("held out")

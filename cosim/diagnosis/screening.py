@@ -15,6 +15,45 @@ from cosim.diagnosis.catalogue import Effect
 from cosim.diagnosis.linear import bounded_fit, jacobian
 from cosim.diagnosis.nominal import Stage
 from cosim.diagnosis.residual import Residual, best_scale
+from cosim.diagnosis.significance import every_group
+
+
+def channel_of(test) -> str | None:
+    """The channel a significance group is of (a channel, one of its phases or measures, a
+    channel over several rides), None for a whole recording's group."""
+    if test.family in ("channel", "phase", "measure"):
+        return test.group[1]
+    if test.family == "rides":
+        return test.group[0]
+    return None
+
+
+def gapped_channels(base, t) -> set[str] | None:
+    """The channels of the fitting recordings with a group beyond its null at the
+    significance's false-alarm rate over every group looked at (`significance`); None where
+    no channel's group passes (the gap is significant as a whole only: every effect is
+    screened)."""
+    found = every_group(base.r0, base.white, base.tol_fit)
+    gapped = {c for x in found if (c := channel_of(x)) is not None and
+              x.p * len(found) < t.false_alarm}
+    return gapped or None
+
+
+def by_channel(effects: list[Effect], catalogue: dict, base, t, log: list[str]
+               ) -> list[Effect]:
+    """The effects whose catalogue `channels:` (where each can show, checked at its bounds by
+    benchmarks/bench_footprints.py) hold a channel that carries a gap: one that moves none of
+    them cannot explain it, and its probe would take a run a fit or a pair needs (a supply
+    ripple + sensor tilt pair lost its joint fit to the budget, seed 777, case 35)."""
+    gapped = gapped_channels(base, t)
+    if gapped is None:
+        return effects
+    kept = [e for e in effects if gapped & set(catalogue[e.name].get("channels") or gapped)]
+    left = [e.name for e in effects if e not in kept]
+    if left:
+        log.append(f"screening: the gap lies in {', '.join(sorted(gapped))}; not probed (none "
+                   f"of their channels carries it): {', '.join(left)}")
+    return kept
 
 
 class Screening(Stage):

@@ -78,6 +78,12 @@ class Thresholds:
     """... and this share of what the best leaves (predicted, and, once fitted jointly,
     reached): less is a refinement of the first effect's fit, not a second cause.
     Set with 8f86404 on seed 1639422924 (supply + tilt found): a development value."""
+    pair_after: int = 2
+    """The pair is sought once this many of the shortlist are fitted, before the rest: a
+    third fit (the supply ripple's confusable twin, the slot ripple) took the runs that the
+    pair supply ripple + sensor tilt needed for its joint fit (seed 777, case 35: a
+    development seed). Two: the best single fit is nearly always among the first two
+    predicted (the shortlist is in the order of its predicted shrink)."""
     pair_beats: float = 0.1
     """A pair is named only if its held-out shrink beats its first effect's alone by this
     (the simpler explanation wins a tie). Set with 1956461 on seed 1639422924."""

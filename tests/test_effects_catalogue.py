@@ -49,3 +49,13 @@ def test_a_wrong_ride_kind_is_named_with_what_is_valid(tmp_path):
         load_catalogue(bad)
     assert load_catalogue()["brake_torque"]["rides"] == ["buffer run", "emergency stop",
                                                         "brake test"]
+
+
+def test_a_channel_an_effect_cannot_name_is_refused_with_what_is_valid(tmp_path):
+    text = CATALOGUE.read_text(encoding="utf-8").replace(
+        "    channels: [acc_z]   # the floor under the sensor", "    channels: [acc_w]")
+    bad = tmp_path / "effects.yaml"
+    bad.write_text(text, encoding="utf-8")
+    with pytest.raises(ValueError, match=r"effects\.floor_mode\.channels: \['acc_w'\] \(valid: "
+                                         r"a list of the channels it can show in, of acc_x"):
+        load_catalogue(bad)

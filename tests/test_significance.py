@@ -146,3 +146,58 @@ def test_a_measure_over_both_rides_is_tested_across_the_tolerances_patterns():
     friction = 1.5 * np.array([1.0, 1.0, 1.0, -1.0, -1.0, -1.0])
     assert mahalanobis(friction, tol, noise)[3] < 1e-6
     assert group_test(friction, tol, noise)[3] > 1e-3
+
+
+def test_the_screening_probes_only_effects_that_can_show_where_the_gap_lies():
+    """A gap in one band of acc_y (4.5 sd in both its phases, the rest noise): acc_y carries
+    it, so the lateral effects are probed and the vertical ones (the catalogue's channels
+    of each) left out, with a line in the log; a null residual names no channel, and every
+    effect is probed (the gap, if any, is the recording's as a whole)."""
+    from types import SimpleNamespace
+
+    from cosim.diagnosis.catalogue import Effect, load_catalogue
+    from cosim.diagnosis.screening import by_channel, gapped_channels
+    from cosim.diagnosis.thresholds import THRESHOLDS
+
+    rng = np.random.default_rng(7)
+    keys = _keys()
+    n = len(keys)
+    draws = [Residual(keys, 0.3 * rng.standard_normal(n), np.ones(n)) for _ in range(4)]
+    band = np.array([k[1] == "acc_y" and k[3] == "band_12Hz" for k in keys])
+    z = 0.8 * rng.standard_normal(n)
+    base = SimpleNamespace(r0=Residual(keys, z + 4.5 * band, np.ones(n)), white=np.ones(n),
+                           tol_fit=draws)
+    assert gapped_channels(base, THRESHOLDS) == {"acc_y"}
+    cat = load_catalogue()
+    names = ["rail_misalignment", "sensor_tilt", "floor_mode", "slot_torque_ripple",
+             "counterweight_mass", "roller_preload"]
+    effects = [Effect(x, {}, 0.0, 1.0) for x in names]
+    log: list[str] = []
+    kept = [e.name for e in by_channel(effects, cat, base, THRESHOLDS, log)]
+    assert kept == ["rail_misalignment", "sensor_tilt", "roller_preload"]
+    assert "floor_mode, slot_torque_ripple, counterweight_mass" in log[0]
+    null = SimpleNamespace(r0=Residual(keys, z, np.ones(n)), white=np.ones(n), tol_fit=draws)
+    assert gapped_channels(null, THRESHOLDS) is None
+    assert len(by_channel(effects, cat, null, THRESHOLDS, [])) == len(effects)
+
+
+def test_a_rail_height_is_fitted_only_for_a_lateral_gap_a_moving_car_makes():
+    """A tilted sensor's gap (the lateral mean at standstill, 12 sd) names no lateral axis
+    for the rail step's position fit (a step the car passes cannot move a parked car's
+    mean); a band of acc_y lifted 4.5 sd in both its phases does."""
+    from types import SimpleNamespace
+
+    from cosim.diagnosis.position import lateral_axis
+    from cosim.diagnosis.thresholds import THRESHOLDS
+
+    rng = np.random.default_rng(8)
+    keys = _keys() + [("rec", ch, "standstill_before", "mean") for ch in ("acc_x", "acc_y")]
+    n = len(keys)
+    draws = [Residual(keys, 0.3 * rng.standard_normal(n), np.ones(n)) for _ in range(4)]
+    z = 0.8 * rng.standard_normal(n)
+    mean = np.array([k[3] == "mean" for k in keys])
+    band = np.array([k[1] == "acc_y" and k[3] == "band_12Hz" for k in keys])
+    for lift, axis in ((12.0 * mean, None), (4.5 * band, "acc_y")):
+        base = SimpleNamespace(r0=Residual(keys, z + lift, np.ones(n)), white=np.ones(n),
+                               tol_fit=draws)
+        assert lateral_axis(base, THRESHOLDS) == axis

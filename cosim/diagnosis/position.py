@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
+from cosim.diagnosis.residual import Residual
 from cosim.diagnosis.significance import every_group
 from cosim.gap.metric import part_span
 from cosim.spec.expr import evaluate
@@ -211,10 +212,21 @@ def fit(rides: list[dict], levels: list[float], lo: float, hi: float, axis: str,
 
 def lateral_axis(base, t) -> str | None:
     """The lateral channel with the least p among the fitting recordings' channel groups
-    (`significance`), where it passes the significance's false-alarm rate over all the
-    groups looked at; None where no lateral channel carries a gap (a rail step shows only
-    laterally, and a fit of noise would place it anywhere)."""
-    found = every_group(base.r0, base.white, base.tol_fit)
+    (`significance`) of the features a moving car makes (a standstill's mean left out: a
+    step the car passes cannot move it, a tilted sensor does, and a rail height fitted to
+    a tilt's gap cost a run a pair needed: seed 777, case 35, development), where it passes
+    the significance's false-alarm rate over all the groups looked at; None where no
+    lateral channel carries a gap (a rail step shows only laterally, and a fit of noise
+    would place it anywhere)."""
+    keep = np.array([k[3] != "mean" for k in base.r0.keys])
+    if not keep.any():
+        return None
+
+    def part(r):
+        return Residual([k for k, m in zip(r.keys, keep) if m], r.values[keep],
+                        r.weights[keep])
+
+    found = every_group(part(base.r0), base.white[keep], [part(d) for d in base.tol_fit])
     lateral = [x for x in found if x.family == "channel" and x.group[1] in LATERAL]
     if not lateral:
         return None

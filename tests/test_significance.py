@@ -184,7 +184,7 @@ def test_the_screening_probes_only_effects_that_can_show_where_the_gap_lies():
 def test_a_rail_height_is_fitted_only_for_a_lateral_gap_a_moving_car_makes():
     """A tilted sensor's gap (the lateral mean at standstill, 12 sd) names no lateral axis
     for the rail step's position fit (a step the car passes cannot move a parked car's
-    mean); a band of acc_y lifted 4.5 sd in both its phases does."""
+    mean); acc_y's bands at constant speed lifted 3 sd each (a step's ringing) do."""
     from types import SimpleNamespace
 
     from cosim.diagnosis.position import lateral_axis
@@ -196,8 +196,8 @@ def test_a_rail_height_is_fitted_only_for_a_lateral_gap_a_moving_car_makes():
     draws = [Residual(keys, 0.3 * rng.standard_normal(n), np.ones(n)) for _ in range(4)]
     z = 0.8 * rng.standard_normal(n)
     mean = np.array([k[3] == "mean" for k in keys])
-    band = np.array([k[1] == "acc_y" and k[3] == "band_12Hz" for k in keys])
-    for lift, axis in ((12.0 * mean, None), (4.5 * band, "acc_y")):
+    bands = np.array([k[1] == "acc_y" and k[2] == "constant_speed" for k in keys])
+    for lift, axis in ((12.0 * mean, None), (3.0 * bands, "acc_y")):
         base = SimpleNamespace(r0=Residual(keys, z + lift, np.ones(n)), white=np.ones(n),
                                tol_fit=draws)
         assert lateral_axis(base, THRESHOLDS) == axis

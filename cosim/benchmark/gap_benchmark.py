@@ -8,8 +8,9 @@ entry names (the truth's masses and stiffnesses jittered, sensor noise, a clock 
 load, its own noise seeds); a fitting ride down and a held-out ride up, simulated by the
 truth (a study on the studies runner: parallel and resumable) and written as unlabelled
 recordings; `cosim diagnose` with the nominal spec; the verdict scored against the truth.
-Finished cases are kept (DIR/cases/ID/score.json): a rerun resumes, with the seed it
-started with.
+Finished cases are kept (DIR/cases/ID/score.json, with the code that scored them): a
+rerun resumes, with the seed it started with, and a summary over cases of other code says
+so (MIXED CODE).
 """
 
 from __future__ import annotations

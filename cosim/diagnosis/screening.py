@@ -43,8 +43,10 @@ def by_channel(effects: list[Effect], catalogue: dict, base, t, log: list[str]
                ) -> list[Effect]:
     """The effects whose catalogue `channels:` (where each can show, checked at its bounds by
     benchmarks/bench_footprints.py) hold a channel that carries a gap: one that moves none of
-    them cannot explain it, and its probe would take a run a fit or a pair needs (a supply
-    ripple + sensor tilt pair lost its joint fit to the budget, seed 777, case 35)."""
+    them cannot explain it, and its probe takes a run a fit or a pair needs (seed 777,
+    development: the vertical pairs' cases 15 and 16 probed 10-11 effects, not 16, and
+    their fits had 9 runs, not 6; a supply ripple + sensor tilt pair, case 35, had lost its
+    joint fit to the budget)."""
     gapped = gapped_channels(base, t)
     if gapped is None:
         return effects

@@ -39,23 +39,24 @@ def test_catalogue_names_and_neutral_values():
             assert float(value) == float(d["neutral"]), (name, param, value)
 
 
-def test_a_wrong_ride_kind_is_named_with_what_is_valid(tmp_path):
-    text = CATALOGUE.read_text(encoding="utf-8").replace(
-        "rides: [buffer run, emergency stop, brake test]", "rides: [buffer run, lift test]")
+def _changed(tmp_path, old: str, new: str):
+    """The shipped catalogue with one line changed, in tmp_path."""
+    text = CATALOGUE.read_text(encoding="utf-8")
+    assert old in text
     bad = tmp_path / "effects.yaml"
-    bad.write_text(text, encoding="utf-8")
-    with pytest.raises(ValueError, match=r"effects\.brake_torque\.rides: \['lift test'\] "
-                                         r"\(valid: normal ride, buffer run"):
-        load_catalogue(bad)
+    bad.write_text(text.replace(old, new), encoding="utf-8")
+    return bad
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("rides: [buffer run, emergency stop, brake test]", "rides: [buffer run, lift test]",
+     r"effects\.brake_torque\.rides: \['lift test'\] \(valid: normal ride, buffer run"),
+    ("    channels: [acc_z]   # the floor under the sensor", "    channels: [acc_w]",
+     r"effects\.floor_mode\.channels: \['acc_w'\] \(valid: a list of the channels it can "
+     r"show in, of acc_x"),
+])
+def test_a_wrong_ride_kind_or_channel_is_named_with_what_is_valid(tmp_path, old, new, message):
+    with pytest.raises(ValueError, match=message):
+        load_catalogue(_changed(tmp_path, old, new))
     assert load_catalogue()["brake_torque"]["rides"] == ["buffer run", "emergency stop",
                                                         "brake test"]
-
-
-def test_a_channel_an_effect_cannot_name_is_refused_with_what_is_valid(tmp_path):
-    text = CATALOGUE.read_text(encoding="utf-8").replace(
-        "    channels: [acc_z]   # the floor under the sensor", "    channels: [acc_w]")
-    bad = tmp_path / "effects.yaml"
-    bad.write_text(text, encoding="utf-8")
-    with pytest.raises(ValueError, match=r"effects\.floor_mode\.channels: \['acc_w'\] \(valid: "
-                                         r"a list of the channels it can show in, of acc_x"):
-        load_catalogue(bad)

@@ -31,15 +31,22 @@ def build_dir() -> Path:
     return cache / "elevator-cosim" / "build"
 
 
-def code_fingerprint() -> str:
-    """sha256 (first 12 hex digits) of what a result can follow from besides its inputs: the
-    package's modules, the FMU sources, the specs and the benchmark's truth, file by file in
-    a fixed order. Results of two checkouts with the same fingerprint came from the same
-    code; a resumed run that mixes two says so."""
+def code_hash(*paths: Path) -> str:
+    """sha256 over these files, and the .py, .yaml and .csv files under these folders, each
+    with its name, in a fixed order."""
     h = hashlib.sha256()
-    root = Path(__file__).resolve().parent
-    for base in (root, FMUS_SRC, SPECS, TRUTH):
-        for f in sorted(p for p in base.rglob("*") if p.is_file() and "__pycache__" not in
-                        p.parts and p.suffix in (".py", ".yaml", ".csv")):
-            h.update(str(f.relative_to(base)).encode() + b"\0" + f.read_bytes())
-    return h.hexdigest()[:12]
+    for base in paths:
+        files = [base] if base.is_file() else sorted(
+            p for p in base.rglob("*") if p.is_file() and "__pycache__" not in p.parts
+            and p.suffix in (".py", ".yaml", ".csv"))
+        for f in files:
+            h.update(str(f.relative_to(base.parent)).encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()
+
+
+def code_fingerprint() -> str:
+    """`code_hash` (first 12 hex digits) of what a result can follow from besides its
+    inputs: the package's modules, the FMU sources, the specs and the benchmark's truth.
+    Results of two checkouts with the same fingerprint came from the same code; a resumed
+    run that mixes two says so."""
+    return code_hash(Path(__file__).resolve().parent, FMUS_SRC, SPECS, TRUTH)[:12]

@@ -244,6 +244,10 @@ def main(argv: list[str] | None = None, watch: bool = False) -> int:
     bug and raises, traceback and all. `watch`: `cosim run` runs in a child this process
     watches (`cosim.cli.watch`), where the OS can fork."""
     args = parser().parse_args(argv)
+    # a line out is a line written, even into a file: no buffered line is left for a forked
+    # child to write again when it exits, nor lost if this process is killed
+    if hasattr(sys.stdout, "reconfigure"):
+        sys.stdout.reconfigure(line_buffering=True)
     if watch and args.fn is cmd_run and hasattr(os, "fork"):
         from cosim.cli.watch import watched
 

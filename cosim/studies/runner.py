@@ -29,6 +29,7 @@ from scipy.signal import welch
 from cosim import __version__
 from cosim.errors import RunError, UserError
 from cosim.files import atomic, write_atomic
+from cosim.resources import code_hash
 from cosim.studies.spec import Study, Variant, load_study
 
 BANDS = ((0.5, 1.5), (1.5, 3.0), (3.0, 6.0), (6.0, 10.0), (10.0, 20.0), (20.0, 40.0),
@@ -39,15 +40,9 @@ RECORD = [(list(SERIES), 0.001), (["drive.torque"], 0.01)]  # what the measures 
 KEPT = SERIES + ("drive.torque",)  # the series kept (keep_series): a recording's channels
 
 
-def _code_hash(*paths: Path) -> str:
-    """sha256 over the sources of these files and folders' modules, in a fixed order."""
-    files = sorted(f for p in paths for f in ([p] if p.is_file() else p.glob("*.py")))
-    return hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest()
-
-
 # the measuring code a variant's measures come from (this module, the ride analysis): a
 # record measured by other code is run again on resume, not mixed into the table
-MEASURED_BY = _code_hash(Path(__file__), Path(__file__).parents[1] / "rides")
+MEASURED_BY = code_hash(Path(__file__), Path(__file__).parents[1] / "rides")
 
 
 def measures_of(ride, wanted: list[str]) -> dict[str, float]:

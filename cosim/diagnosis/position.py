@@ -211,13 +211,16 @@ def fit(rides: list[dict], levels: list[float], lo: float, hi: float, axis: str,
 
 
 def lateral_axis(base, t) -> str | None:
-    """The lateral channel with the least p among the fitting recordings' channel groups
-    (`significance`) of the features a moving car makes (a standstill's mean left out: a
-    step the car passes cannot move it, a tilted sensor does, and a rail height fitted to
-    a tilt's gap cost a run a pair needed: seed 777, case 35, development), where it passes
-    the significance's false-alarm rate over all the groups looked at; None where no
-    lateral channel carries a gap (a rail step shows only laterally, and a fit of noise
-    would place it anywhere)."""
+    """The lateral channel with the least p among the fitting recordings' groups of a
+    channel, one of its phases or one of its measures (`significance`; a step's ringing
+    lies in the phase its shoes pass it: a 0.29 mm step at 8.05 m, seed 426390047 case 10,
+    passed acc_y's phase and measure groups, not the whole channel's, and was "unexplained"
+    with no height fitted), over the features a moving car makes (a standstill's mean left
+    out: a step the car passes cannot move it, a tilted sensor does, and a rail height
+    fitted to a tilt's gap cost a run a pair needed: seed 777, case 35, development), where
+    it passes the significance's false-alarm rate over all the groups looked at; None
+    where no lateral channel carries a gap (a rail step shows only laterally, and a fit of
+    noise would place it anywhere)."""
     keep = np.array([k[3] != "mean" for k in base.r0.keys])
     if not keep.any():
         return None
@@ -227,7 +230,8 @@ def lateral_axis(base, t) -> str | None:
                         r.weights[keep])
 
     found = every_group(part(base.r0), base.white[keep], [part(d) for d in base.tol_fit])
-    lateral = [x for x in found if x.family == "channel" and x.group[1] in LATERAL]
+    lateral = [x for x in found if x.family in ("channel", "phase", "measure")
+               and x.group[1] in LATERAL]
     if not lateral:
         return None
     top = min(lateral, key=lambda x: x.p)

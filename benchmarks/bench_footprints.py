@@ -32,8 +32,7 @@ from cosim.diagnosis.engine import Diagnosis
 from cosim.diagnosis.nominal import nominal
 from cosim.diagnosis.residual import Residual
 from cosim.diagnosis.runs import load_recordings
-from cosim.diagnosis.screening import channel_of
-from cosim.diagnosis.significance import every_group
+from cosim.diagnosis.significance import channel_of, every_group
 from cosim.diagnosis.thresholds import THRESHOLDS
 from cosim.master.run import simulate_in_memory
 from cosim.resources import SPECS

@@ -30,7 +30,7 @@ import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
 from cosim.diagnosis.residual import Residual
-from cosim.diagnosis.significance import every_group
+from cosim.diagnosis.significance import channel_of, every_group
 from cosim.gap.metric import part_span
 from cosim.spec.expr import evaluate
 
@@ -230,8 +230,7 @@ def lateral_axis(base, t) -> str | None:
                         r.weights[keep])
 
     found = every_group(part(base.r0), base.white[keep], [part(d) for d in base.tol_fit])
-    lateral = [x for x in found if x.family in ("channel", "phase", "measure")
-               and x.group[1] in LATERAL]
+    lateral = [x for x in found if x.family != "rides" and channel_of(x) in LATERAL]
     if not lateral:
         return None
     top = min(lateral, key=lambda x: x.p)

@@ -15,17 +15,7 @@ from cosim.diagnosis.catalogue import Effect
 from cosim.diagnosis.linear import bounded_fit, jacobian
 from cosim.diagnosis.nominal import Stage
 from cosim.diagnosis.residual import Residual, best_scale
-from cosim.diagnosis.significance import every_group
-
-
-def channel_of(test) -> str | None:
-    """The channel a significance group is of (a channel, one of its phases or measures, a
-    channel over several rides), None for a whole recording's group."""
-    if test.family in ("channel", "phase", "measure"):
-        return test.group[1]
-    if test.family == "rides":
-        return test.group[0]
-    return None
+from cosim.diagnosis.significance import channel_of, every_group
 
 
 def gapped_channels(base, t) -> set[str] | None:

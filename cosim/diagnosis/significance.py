@@ -78,6 +78,16 @@ def families(keys: list[tuple]) -> dict[tuple, list[int]]:
     return out
 
 
+def channel_of(test: Test) -> str | None:
+    """The channel a group (`families`) is of: a channel, one of its phases or measures, a
+    channel over several rides; None for a whole recording's group."""
+    if test.family in ("channel", "phase", "measure"):
+        return test.group[1]
+    if test.family == "rides":
+        return test.group[0]
+    return None
+
+
 def group_test(z: np.ndarray, tol_white: np.ndarray, noise_share: np.ndarray) -> tuple:
     """S, c, nu and p of one group: z its features in scatters; tol_white (draws x n) the
     tolerance draws' changes in the same units; noise_share the noise's share of each

@@ -27,10 +27,12 @@ from cosim.elevator.loadcases import (
     kinetic_energy,
     sag_bounce,
 )
+from cosim.master.observer import sidecar_path
 from cosim.master.results import Results, read_results
 from cosim.master.run import fingerprint, prepare, simulate
 from cosim.resources import SPECS
 from cosim.spec.load import load_spec
+from cosim.spec.yamlsrc import YamlError, safe_load
 
 # the effects behind the thesis' lines, at plausible sizes (ripple 3-5 % of the ~300 N.m
 # nominal torque, 0.3 mm run-out, a 0.2 mm flat), with the white noise off so that the lines
@@ -84,10 +86,8 @@ def run_all(out: Path, progress: Callable[[str], None] = print) -> dict[str, Res
     for name, (spec, sets, stop) in RUNS.items():
         csv = runs / f"{name}.csv"
         plan = prepare(SPECS / spec, overrides=sets, stop_time=stop)
-        kept = _sidecar(csv.with_suffix(".yaml"))
-        if kept.get("status") != "completed" or kept.get("fingerprint") != fingerprint(plan):
-            why = "" if not kept else f", the kept one {kept.get('status')}" if \
-                kept.get("status") != "completed" else ", the kept one of another model"
+        why = _stale(sidecar_path(csv), plan)
+        if why is not None:
             progress(f"running {name} ({spec} "
                      f"{' '.join(f'{k}={v}' for k, v in sets.items())}{why})")
             simulate(plan, csv)
@@ -95,13 +95,20 @@ def run_all(out: Path, progress: Callable[[str], None] = print) -> dict[str, Res
     return results
 
 
-def _sidecar(path: Path) -> dict:
-    """A kept run's sidecar, or {} where there is none or it does not parse."""
+def _stale(side: Path, plan) -> str | None:
+    """None where the kept run of this sidecar is this plan's; else why not, as the
+    progress line's tail ('' where there is no readable sidecar)."""
     try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError):
-        return {}
-    return doc if isinstance(doc, dict) else {}
+        kept = safe_load(side.read_text(encoding="utf-8"), str(side)) if side.is_file() \
+            else None
+    except (OSError, yaml.YAMLError, YamlError):
+        kept = None
+    if not isinstance(kept, dict):
+        return ""
+    if kept.get("status") != "completed":
+        return f", the kept one {kept.get('status')}"
+    return None if kept.get("fingerprint") == fingerprint(plan) else \
+        ", the kept one of another model"
 
 
 def _spectrum(res: Results, channel: str) -> tuple[np.ndarray, np.ndarray]:

@@ -57,6 +57,30 @@ def test_failed_run_leaves_no_folders(fixture_fmus, write_spec, tmp_path):
     assert _leftovers() == before
 
 
+def _extract_in_worker(fmu: str) -> tuple[int, bool]:
+    import os
+
+    from cosim.fmi.unzip import extracted
+    return os.getpid(), extracted(Path(fmu), "worker's own").is_dir()
+
+
+def test_a_pool_worker_leaves_no_folders(fixture_fmus):
+    """A diagnosis' or study's worker process ends through os._exit, which runs no atexit
+    handler: its extracted FMUs are removed all the same (333 of them had gathered in a day's
+    /tmp before), and a forked worker removes none of its parent's."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from cosim.fmi.unzip import extracted
+
+    mine = extracted(Path(fixture_fmus["loop_gain"]), "the parent's")
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as ex:
+        pid, made = ex.submit(_extract_in_worker, str(fixture_fmus["fails_at"])).result()
+    assert made and pid != __import__("os").getpid()
+    assert not list(Path(tempfile.gettempdir()).glob(f"cosim_*_{pid}_*"))
+    assert mine.is_dir()
+
+
 def test_cli_reports_failure_in_one_line(fixture_fmus, write_spec, tmp_path, capsys):
     from cosim.cli.main import main
 

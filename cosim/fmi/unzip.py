@@ -1,4 +1,5 @@
-"""Extracted FMUs, one folder per FMU content per process, removed when the process ends.
+"""Extracted FMUs, one folder per FMU content per process, removed when the process ends
+(the main one's exit, and a multiprocessing worker's, which runs no `atexit` handler).
 
 Extracting once per process keeps repeated runs (tests, sweeps) from loading a new copy of
 each binary every time. For pythonfmu FMUs the host is this Python process: a module of the
@@ -10,6 +11,7 @@ such stale modules before the FMU is instantiated.
 from __future__ import annotations
 
 import atexit
+import multiprocessing.util
 import os
 import shutil
 import sys
@@ -48,7 +50,17 @@ def extracted(fmu: Path, sha256: str) -> Path:
         folder = Path(tempfile.mkdtemp(prefix=f"cosim_{fmu.stem}_{os.getpid()}_"))
         fmpy.extract(str(fmu), str(folder))
         _FOLDERS[sha256] = folder
+        # a pool's worker leaves through os._exit, past atexit; multiprocessing runs its own
+        # finalizers there (and forgets a forked parent's, so none removes another's folder)
+        multiprocessing.util.Finalize(None, _remove_own, args=(folder, os.getpid()),
+                                      exitpriority=0)
     return folder
+
+
+def _remove_own(folder: Path, pid: int) -> None:
+    """Remove a folder this process extracted (a forked child inherits none to remove)."""
+    if os.getpid() == pid:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def sweep(pid: int) -> None:

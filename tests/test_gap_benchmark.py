@@ -208,6 +208,49 @@ def test_the_scores_do_not_flatter():
         assert r["localised"] is ok, band
 
 
+def test_a_pair_asks_for_the_effects_the_truth_shows(tmp_path):
+    """A pair whose second effect the truth's rides do not show beside the first (its
+    truth-side observability below the bar) is right where the shown one is named, alone
+    or with the hidden one, and scored on the shown one's parameters; naming the hidden
+    one alone is a miss. Where both or neither is shown alone, both must be named. The
+    cases drawn carry, for each effect of a pair, the truth without it: the other effect's
+    parameters and the nuisance of the case."""
+    from cosim.benchmark.score import score
+    from cosim.diagnosis.catalogue import load_catalogue
+
+    cat = load_catalogue()
+    effs = ("slot_torque_ripple", "rail_misalignment")
+    eq = {"drive.ripple_slot": 20.0, "car.rail_scale_x": 1.6, "car.rail_scale_y": 0.9}
+    pair = _case("pair", effs, eq)
+    hidden = {"slot_torque_ripple": 80.0, "rail_misalignment": 0.4}
+    slot = _result(["slot_torque_ripple"], {"drive.ripple_slot": 21.0},
+                   {"drive.ripple_slot": 1.0})
+    r = score(pair, slot, cat, hidden)
+    assert r["top1"] and r["expected"] == ["slot_torque_ripple"]
+    assert r["z"] == {"drive.ripple_slot": 1.0} and r["within_2sd"]
+    both = _result(list(effs), {**eq, "drive.ripple_slot": 21.0},
+                   {p: 1.0 for p in eq})
+    assert score(pair, both, cat, hidden)["top1"]
+    rails = _result(["rail_misalignment"], {"car.rail_scale_x": 1.6, "car.rail_scale_y": 0.9},
+                    {"car.rail_scale_x": 0.1, "car.rail_scale_y": 0.1})
+    assert not score(pair, rails, cat, hidden)["top1"]
+    for shown in ({"slot_torque_ripple": 80.0, "rail_misalignment": 3.0}, {}, None,
+                  {"slot_torque_ripple": 0.5, "rail_misalignment": 0.4}):
+        r = score(pair, slot, cat, shown)
+        assert not r["top1"] and "expected" not in r and math.isinf(r["z"]["car.rail_scale_x"])
+    book = load_book()
+    cases = make_cases(book, truth_specs(book, tmp_path), 12345)
+    for c in (c for c in cases if c.kind == "pair"):
+        assert set(c.partial_sets) == set(c.effects)
+        for e, sets in c.partial_sets.items():
+            other = [o for o in c.effects if o != e][0]
+            mine, theirs = (set(book["effects"][n]["truth"]) for n in (e, other))
+            assert theirs <= set(sets) and not (mine - theirs) & set(sets), (c.id, e)
+            assert {k: v for k, v in sets.items() if k not in theirs | mine} == {
+                k: v for k, v in c.without_sets.items() if k not in theirs | mine}
+    assert not any(c.partial_sets for c in cases if c.kind != "pair")
+
+
 def test_the_truth_side_observability_grows_with_the_effect_and_is_nil_without():
     """Rides of known content: a 10 Hz vertical line of growing amplitude on a noisy S-curve
     ride, against the same ride without it (same noise) and three other noise draws:

@@ -40,6 +40,9 @@ class Case:
     # the truth's parameters without the case's effects, its nuisance drawn alike: a mass
     # derived from an effect (the counterweight's from the balance) derived without it
     without_sets: dict[str, float] = field(default_factory=dict)
+    # a pair's: per effect, the truth's parameters without that effect (the other one kept,
+    # the nuisance alike): what the truth shows of each effect beside the other
+    partial_sets: dict[str, dict[str, float]] = field(default_factory=dict)
     stated_load: float | None = None  # kg, what the recordings' sidecars say (None: load)
 
 
@@ -152,11 +155,12 @@ def make_cases(book: dict, specs: dict[str, Path], seed: int) -> list[Case]:
     cases, classes = [], confusable_classes(load_catalogue())
     for i, (kind, effs, label) in enumerate(_plan(book)):
         rng = np.random.default_rng([seed, i])
-        sets, equivalent, where = {}, {}, {}
+        sets, equivalent, where, own = {}, {}, {}, {}
         for name in effs:
             e = book["outside"][name] if kind == "outside" else book["effects"][name]
             vals = _draws(rng, e)
-            sets.update(_values(e["truth"], vals))
+            own[name] = _values(e["truth"], vals)
+            sets.update(own[name])
             equivalent.update(_values(e.get("catalogue") or {}, vals))
             if kind == "outside":
                 consts = {**load_spec(specs[label]).constants, **vals}
@@ -166,28 +170,40 @@ def make_cases(book: dict, specs: dict[str, Path], seed: int) -> list[Case]:
                                                      consts)) if "frequency" in w else None}
         nz = book["nuisance"]
         load = float(rng.uniform(*nz["load"]))
-        sets["constants.load"] = load
-        spec = load_spec(specs[label], {k: plain_value(v) for k, v in sets.items()})
-        bare = load_spec(specs[label], {"constants.load": plain_value(load)})
-        without = {"constants.load": load}
-        for key, sd in (nz.get("jitter") or {}).items():
-            if key in sets:
-                continue  # the effect's own value stands (without it: the nominal)
-            factor = 1.0 + float(sd) * float(rng.standard_normal())
-            sets[key] = _nominal(spec, key) * factor
-            without[key] = _nominal(bare, key) * factor
+        # a parameter an effect sets keeps the effect's value: no jitter drawn for it (the
+        # draws that follow stand as they were)
+        factors = {key: 1.0 + float(sd) * float(rng.standard_normal())
+                   for key, sd in (nz.get("jitter") or {}).items() if key not in sets}
+
+        sets, without = _jittered(specs[label], sets, load, factors), _jittered(
+            specs[label], {}, load, factors)
+        partial = {e: _jittered(specs[label], {k: v for o in effs if o != e
+                                               for k, v in own[o].items()}, load, factors)
+                   for e in effs} if kind == "pair" else {}
         name = "_".join(effs) if effs else "none"
         case = Case(f"{i:02d}_{kind}_{name}_{label}", kind, label, list(effs), sets,
                     equivalent, load, float(rng.uniform(*nz["sensor_noise_psd"])),
                     [float(abs(rng.uniform(*nz["clock_offset"]))) for _ in range(2)],
                     [int(rng.integers(1, 2**31)) for _ in range(2)],
                     sorted(set().union(*(classes.get(e, {e}) for e in effs)))
-                    if kind == "leave_one_out" else [], where, without)
+                    if kind == "leave_one_out" else [], where, without, partial)
         step = nz.get("load_stated_to")
         if step:  # the load as a technician states it, not the truth's (drawn last, so
             case.stated_load = float(step * round(load / step))  # the draws above stand)
         cases.append(case)
     return cases
+
+
+def _jittered(spec_path: Path, effect_sets: dict, load: float, factors: dict
+              ) -> dict[str, float]:
+    """The truth's parameters of these effects' values, the load and the nuisance (one
+    derived from an effect, the counterweight's mass from the balance, derived with it; one
+    the case's effects set and these do not: nominal)."""
+    out = {**effect_sets, "constants.load": load}
+    spec = load_spec(spec_path, {k: plain_value(v) for k, v in out.items()})
+    out.update({key: _nominal(spec, key) * f for key, f in factors.items()
+                if key not in effect_sets})
+    return out
 
 
 def _nominal(spec, key: str) -> float:

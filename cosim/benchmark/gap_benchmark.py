@@ -62,6 +62,10 @@ def _truth_rides(cases: list[Case], specs: dict[str, Path], book: dict, out: Pat
                 bare = {k: plain_value(v) for k, v in c.without_sets.items()}
                 rides += [("without", bare, fit, c.seeds[0])]
                 rides += [(f"other{k}", bare, fit, _draw_seed(c, k)) for k in range(DRAWS)]
+            for e, partial in c.partial_sets.items():  # a pair: each effect beside the other
+                part = {k: plain_value(v) for k, v in partial.items()}
+                rides += [(f"without_{e}", part, fit, c.seeds[0])]
+                rides += [(f"other{k}_{e}", part, fit, _draw_seed(c, k)) for k in range(DRAWS)]
             for role, sets, ride, sd in rides:
                 variants[f"{c.id}__{role}"] = {**sets, **ride, "car.seed": int(sd),
                                                "hoisting.seed": int(sd) + 1}
@@ -95,25 +99,28 @@ def _draw_seed(case: Case, k: int) -> int:
     return case.seeds[0] + (k + 1) * OTHER_SEED
 
 
-def _observability(folder: Path, spec: Path, case: Case, rides: dict) -> float | None:
+def _observability(folder: Path, spec: Path, case: Case, rides: dict, effect: str = ""
+                   ) -> float | None:
     """The truth-side observability of an effect case (cosim.benchmark.observability), on
     recordings with the case's sensor noise: the fitting ride with and without the effect
-    share the sensor's seed too, the other draw has its own."""
+    share the sensor's seed too, the other draw has its own. With `effect` (a pair's): that
+    effect's, the fitting ride against the truth with the other effect alone."""
     from cosim.benchmark.observability import observability
     from cosim.rides.recording import read_ride
 
-    others = [f"other{k}" for k in range(DRAWS)]
-    if not {"fit", "without", *others} <= set(rides):
+    tail = f"_{effect}" if effect else ""
+    bare, others = f"without{tail}", [f"other{k}{tail}" for k in range(DRAWS)]
+    if not {"fit", bare, *others} <= set(rides):
         return None
     sub = folder / "observability"
     made = {}
-    sensors = [("fit", case.seeds[0] + 2), ("without", case.seeds[0] + 2)] + [
+    sensors = [("fit", case.seeds[0] + 2), (bare, case.seeds[0] + 2)] + [
         (role, _draw_seed(case, k) + 2) for k, role in enumerate(others)]
     for role, sensor in sensors:
         path, _, sets = rides[role]
         made[role] = read_ride(_recording(path, spec, sets, sub / f"{role}.csv", case,
                                           sensor, case.clock_offsets[0]))
-    return observability(made["fit"], made["without"], [made[o] for o in others])
+    return observability(made["fit"], made[bare], [made[o] for o in others])
 
 
 def _recording(series: Path, spec: Path, sets: list[str], out: Path, case: Case, seed: int,
@@ -183,8 +190,10 @@ def gap_benchmark(out: Path, n_cases: int | None = None, seed: int | None = None
             if rescore:  # the scoring again, from the diagnosis kept
                 r = DiagnosisResult.from_json(json.loads(
                     (folder / "diagnosis" / "diagnosis.json").read_text()))
-                row = {**score(c, r, catalogue), "seconds": row["seconds"],
+                each = row.get("truth_observability_each") or {}
+                row = {**score(c, r, catalogue, each), "seconds": row["seconds"],
                        "truth_observability": row.get("truth_observability"),
+                       **({"truth_observability_each": each} if each else {}),
                        "code": row.get("code")}  # the diagnosis' code, not the scoring's
                 done.write_text(json.dumps(row, indent=1, default=str))
             rows.append(row)
@@ -199,6 +208,8 @@ def gap_benchmark(out: Path, n_cases: int | None = None, seed: int | None = None
                                  c.seeds[k] + 2, c.clock_offsets[k])  # the sensor's own seed
                 for k, role in enumerate(("fit", "held"))}
         seen = _observability(folder, specs[c.elevator], c, rides[c.id])
+        each = {e: _observability(folder, specs[c.elevator], c, rides[c.id], e)
+                for e in c.partial_sets}
         t1 = time.perf_counter()
         try:
             r = run_diagnose(_nominal(book, c), [recs["fit"]], [recs["held"]],
@@ -210,8 +221,10 @@ def gap_benchmark(out: Path, n_cases: int | None = None, seed: int | None = None
             continue
         finally:  # the truth beside the recordings only once the diagnosis has run
             (folder / "truth.json").write_text(json.dumps(asdict(c), indent=1))
-        row = {**score(c, r, catalogue), "seconds": time.perf_counter() - t1,
+        row = {**score(c, r, catalogue, each), "seconds": time.perf_counter() - t1,
                "truth_observability": seen, "code": code}
+        if each:
+            row["truth_observability_each"] = each
         done.write_text(json.dumps(row, indent=1, default=str))
         rows.append(row)
         log(line(row))

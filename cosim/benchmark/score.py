@@ -21,8 +21,22 @@ OBSERVABLE = 3.0  # a case's J before the fit, in units of its floor, to count a
 TARGETS = {"top1": 0.9, "median_held_shrink": 0.7, "within_2sd": 0.8}
 
 
-def score(case: Case, r: DiagnosisResult, catalogue: dict) -> dict:
-    """The diagnosis' result against the truth of the case."""
+def expected(case: Case, each: dict[str, float | None] | None) -> list[str]:
+    """The effects a right verdict names: a pair's effects that the truth shows beside the
+    other one (`each`: their truth-side observability, `cosim.benchmark.observability`);
+    all of them where each or neither is shown alone (neither alone: the pair as a whole).
+    A pair whose second effect the truth's rides do not show beyond their noise (seed
+    426390047, case 15: rail misalignment 2.3x beside a 23 N.m slot ripple, and its gap
+    not significant in a lateral channel) asks nothing a diagnosis could give."""
+    shown = [e for e in case.effects if (each or {}).get(e) is not None and
+             each[e] >= TRUTH_OBSERVABLE]
+    return shown if case.kind == "pair" and shown else list(case.effects)
+
+
+def score(case: Case, r: DiagnosisResult, catalogue: dict,
+          each: dict[str, float | None] | None = None) -> dict:
+    """The diagnosis' result against the truth of the case (`each`: a pair's per effect
+    truth-side observability, see `expected`)."""
     classes = confusable_classes(catalogue)
 
     def cls(names):
@@ -35,19 +49,29 @@ def score(case: Case, r: DiagnosisResult, catalogue: dict) -> dict:
            "J_ratio": r.j_before / max(r.j_floor, 1e-12),
            "simulations": r.simulations}
     if case.kind in ("effect", "pair"):
-        row["top1"] = _same(named, case.effects, classes)
+        want = expected(case, each)
+        if want != case.effects:
+            row["expected"] = want
+        # the shown effects named, nothing beyond the case's (naming one the truth hides
+        # beside the other is no error)
+        row["top1"] = _same(named, want, classes) or (
+            _same(named, case.effects, classes) and set(want) < set(case.effects))
         order = named + [n for c in r.candidates for n in c["effects"]] + \
             [s["effect"] for s in r.ranking]
         top3 = list(dict.fromkeys(order))[:3]
-        row["top3"] = all(cls([e]) & cls(top3) for e in case.effects)
+        row["top3"] = all(cls([e]) & cls(top3) for e in want)
         # a miss shrinks nothing: it counts 0, not left out (that flattered the median)
         row["held_shrink"] = (chosen.get("held_shrink") or 0.0) if row["top1"] else 0.0
         sig = chosen.get("sigma") or {}
         pars = chosen.get("parameters") or {}
         # each truth parameter: how many of its sd the fit is off; a parameter the verdict
         # did not fit (a wrong or no cause, a confusable twin fitted in its place) is a miss
+        # the shown effects' parameters (a hidden one's, where fitted, reported beside)
+        mine = {p for e in want for p in (catalogue.get(e) or {}).get("parameters") or {}}
+        truth = {p: v for p, v in case.equivalent.items() if p in mine or want ==
+                 case.effects}
         row["z"] = {p: (abs(pars[p] - v) / sig[p] if row["top1"] and p in pars and
-                        sig.get(p) else math.inf) for p, v in case.equivalent.items()}
+                        sig.get(p) else math.inf) for p, v in truth.items()}
         row["within_2sd"] = all(z <= 2 for z in row["z"].values()) if row["z"] else None
         row["fitted"] = {p: [pars.get(p), sig.get(p), v] for p, v in case.equivalent.items()}
     else:
@@ -158,7 +182,7 @@ def _covered(scored: list[dict]) -> dict[str, int]:
     """How many scored (observable) cases each effect has."""
     out: dict[str, int] = {}
     for r in scored:
-        for e in r["truth"] if _effect(r) else ():
+        for e in (r.get("expected") or r["truth"]) if _effect(r) else ():
             out[e] = out.get(e, 0) + 1
     return dict(sorted(out.items()))
 
@@ -216,7 +240,10 @@ def markdown(s: dict) -> str:
         hs = "-" if r.get("held_shrink") is None else f"{r['held_shrink']:.2f}"
         weak = not _scored(r)
         seen = r.get("truth_observability")
-        lines.append(f"| {r['case']} | {' + '.join(r['truth']) or '-'} | {r['verdict']} | "
+        hidden = [e for e in r["truth"] if e not in (r.get("expected") or r["truth"])]
+        truth = " + ".join(r["truth"]) or "-"
+        truth += f" ({', '.join(hidden)} not shown beside the other)" if hidden else ""
+        lines.append(f"| {r['case']} | {truth} | {r['verdict']} | "
                      f"{'yes' if r['top1'] else 'no'} | {r['J_ratio']:.1f} | "
                      f"{'-' if seen is None else f'{seen:.1f}'}"
                      f"{' (not scored)' if weak else ''} | {hs} | "

@@ -134,7 +134,8 @@ def sweep(out: Path, truth_dir: Path | None = None) -> dict:
             changed += again.verdict != r.verdict
             reopened += r.verdict == "no significant gap" and bool(r.significance) and \
                 _gap_left(r, t)
-            rows.append({**score(c, again, catalogue), "seconds": kept.get("seconds", 0.0),
+            rows.append({**score(c, again, catalogue, kept.get("truth_observability_each")),
+                         "seconds": kept.get("seconds", 0.0),
                          "truth_observability": kept.get("truth_observability")})
         return summarise(rows), changed, reopened
 

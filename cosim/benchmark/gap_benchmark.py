@@ -62,10 +62,11 @@ def _truth_rides(cases: list[Case], specs: dict[str, Path], book: dict, out: Pat
                 bare = {k: plain_value(v) for k, v in c.without_sets.items()}
                 rides += [("without", bare, fit, c.seeds[0])]
                 rides += [(f"other{k}", bare, fit, _draw_seed(c, k)) for k in range(DRAWS)]
-            for e, partial in c.partial_sets.items():  # a pair: each effect beside the other
+            for name, partial in c.partial_sets.items():  # a pair: each effect beside the other
                 part = {k: plain_value(v) for k, v in partial.items()}
-                rides += [(f"without_{e}", part, fit, c.seeds[0])]
-                rides += [(f"other{k}_{e}", part, fit, _draw_seed(c, k)) for k in range(DRAWS)]
+                rides += [(f"without_{name}", part, fit, c.seeds[0])]
+                rides += [(f"other{k}_{name}", part, fit, _draw_seed(c, k))
+                          for k in range(DRAWS)]
             for role, sets, ride, sd in rides:
                 variants[f"{c.id}__{role}"] = {**sets, **ride, "car.seed": int(sd),
                                                "hoisting.seed": int(sd) + 1}

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -13,6 +15,8 @@ HERE = Path(__file__).resolve().parent
 FIXTURE_FMUS = HERE / "fixtures" / "fmus"
 _BUILD = Path(tempfile.mkdtemp(prefix="cosim_test_build_"))
 os.environ.setdefault("COSIM_BUILD_DIR", str(_BUILD))
+# the session's FMUs go with it (91 of these, 7.7 MB each, had gathered in a day's /tmp)
+atexit.register(shutil.rmtree, _BUILD, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

@@ -109,3 +109,30 @@ def test_a_nominal_run_that_fails_stops_the_diagnosis_with_its_error():
     runs = SimpleNamespace(fits=[rec], holds=[rec], seed=1, t=THRESHOLDS, sims=sims)
     with pytest.raises(DiagnoseError, match="does not run these rides: CheckError: spec"):
         nominal(runs, {})
+
+
+def test_a_cause_must_close_the_group_that_made_the_gap_significant():
+    """A fit that closes J (94 % held out) but leaves the group of features that made the
+    gap significant as far beyond its null as before is not named; one that closes that
+    group too is. The group's shrink: its excess over the null mean, c nu, before and after
+    (a sum of squares of 60 over a null of 6 features, brought to 15: (60 - 15) / 54)."""
+    import math
+
+    import pytest
+
+    from cosim.diagnosis.significance import Test, group_shrink
+
+    before = Test("rides", ("motor_torque", "level"), 6, 60.0, 1.0, 6.0, 1e-10)
+    after = [Test("rides", ("motor_torque", "level"), 6, 15.0, 1.0, 6.0, 0.02),
+             Test("channel", ("fit", "acc_z"), 50, 500.0, 1.0, 50.0, 0.0)]
+    assert group_shrink(before, after) == pytest.approx(45 / 54)
+    assert group_shrink(before, after[1:]) != group_shrink(before, after[1:])  # nan: absent
+    assert group_shrink(before, [Test("rides", ("motor_torque", "level"), 6, 3.0, 1.0, 6.0,
+                                      0.9)]) == 1.0  # back within the null: closed
+    left = _cand(["tilt"], 1.5, 1.6)
+    left.group_shrink = 0.05
+    assert verdict([left], _base(), [], CATALOGUE)["verdict"] == "unexplained"
+    closed = _cand(["tilt"], 1.5, 1.6)
+    closed.group_shrink = 45 / 54
+    assert verdict([closed], _base(), [], CATALOGUE)["verdict"] == "tilt"
+    assert math.isnan(_cand(["tilt"], 1.5, 1.6).group_shrink)  # no group: J decides

@@ -80,7 +80,13 @@ def _candidate(row: dict) -> Candidate:
                      dict(row.get("sigma") or {}), fit_gap=row["fit_gap"],
                      fit_j=row["fit_J"], held_gaps=[held] if ok else [],
                      held_j=row["held_J"] if ok else math.nan,
-                     held_z=row.get("held_max_z", 0.0), held_where=row.get("held_where", []))
+                     held_z=row.get("held_max_z", 0.0), held_where=row.get("held_where", []),
+                     group_shrink=_number(row.get("group_shrink")))
+
+
+def _number(x) -> float:
+    """A kept number (None or absent in a diagnosis.json of before it was kept: nan)."""
+    return math.nan if x is None else float(x)
 
 
 def _gap_left(r: DiagnosisResult, t: Thresholds) -> bool:

@@ -35,13 +35,14 @@ import numpy as np
 
 from cosim.diagnosis.catalogue import Effect, effects_from, load_catalogue, load_tolerances
 from cosim.diagnosis.linear import per_parameter
-from cosim.diagnosis.nominal import Baseline, left_gap, nominal, significant
+from cosim.diagnosis.nominal import Baseline, gap_group, left_gap, nominal, significant
 from cosim.diagnosis.pairs import Pairs
 from cosim.diagnosis.position import fit_passes
 from cosim.diagnosis.residual import left_z, where
 from cosim.diagnosis.result import Candidate, DiagnosisResult
 from cosim.diagnosis.runs import Recording, Runs, Simulations
 from cosim.diagnosis.screening import Screening, by_channel
+from cosim.diagnosis.significance import every_group, group_shrink, joined
 from cosim.diagnosis.thresholds import THRESHOLDS, Thresholds
 from cosim.diagnosis.uncertainty import Uncertainty
 from cosim.diagnosis.verdict import names, verdict
@@ -70,6 +71,7 @@ class Diagnosis:
         self.catalogue = load_catalogue() if catalogue is None else catalogue
         self.tolerances = load_tolerances() if tolerances is None else tolerances
         self.exclude = set(exclude or ())
+        self._group = None  # the nominal's significant group (`nominal.gap_group`), in run
 
     @property
     def fits(self) -> list[Recording]:
@@ -96,6 +98,7 @@ class Diagnosis:
             [w for r in fits + holds for w in r.warnings], log=runs.log)
         result.held_features = len(base.h0.keys)
         gap_left, result.significance = significant(base, t)
+        self._group = gap_group(base, t)
         if not gap_left:
             return self._end(result, verdict="no significant gap")
         # full rides (four jerk phases each): effects that show only in others are not tried
@@ -198,6 +201,9 @@ class Diagnosis:
             c.held_gaps, c.held_j, c.held_res = [rh.total()], rh.chi(base.h_white), rh
             c.held_z = left_z(h0, rh, base.h_white)
             c.held_where = where(rh, base.h_white, 3)
+            if self._group is not None and c.res is not None:
+                c.group_shrink = group_shrink(self._group, every_group(*joined([
+                    (c.res, base.white, base.tol_fit), (rh, base.h_white, base.tol_held)])))
 
     def _refine(self, named: dict, cands: list[Candidate], effects: list[Effect],
                 base: Baseline, ranking: list, fitter: Pairs, seed: int) -> dict:

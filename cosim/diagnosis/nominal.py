@@ -163,6 +163,15 @@ def significant(base: Baseline, t) -> tuple[bool, dict]:
                         float(z.max()), best.p * len(found) if best else 1.0, t), row
 
 
+def gap_group(base: Baseline, t):
+    """The group test that made the nominal's gap significant (the least p, passing at
+    `false_alarm` over the groups looked at), or None: what a named cause must close."""
+    found = every_group(*joined([(base.r0, base.white, base.tol_fit),
+                                 (base.h0, base.h_white, base.tol_held)]))
+    passes, best = strongest(found, t.false_alarm)
+    return best if passes else None
+
+
 def beyond_floor(g: float, floor: float, h_g: float, h_floor: float, max_z: float,
                  p_groups: float, t) -> bool:
     """`significant`'s decision from its numbers (the threshold sweep makes it again from
@@ -178,5 +187,5 @@ def left_gap(res: Residual | None, base: Baseline, t) -> bool:
         float(np.max(np.sqrt(base.white) * np.abs(res.values))) >= t.max_z
 
 
-__all__ = ["Baseline", "Stage", "beyond_floor", "jitter", "left_gap", "nominal", "replicas",
-           "significant"]
+__all__ = ["Baseline", "Stage", "beyond_floor", "gap_group", "jitter", "left_gap", "nominal",
+           "replicas", "significant"]

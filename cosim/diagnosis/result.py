@@ -24,6 +24,9 @@ class Candidate:
     held_j: float = math.nan
     held_z: float = math.nan  # the largest held-out feature it moved and left, in scatters
     held_where: list[dict] = field(default_factory=list)  # where the held-out gap is left
+    # how far it closes the nominal's significant group (`significance.group_shrink`; nan:
+    # no group passed, or not run held out)
+    group_shrink: float = math.nan
     jac: np.ndarray | None = None  # the features' Jacobian in the last effect's severities
     jac_params: dict[str, float] = field(default_factory=dict)  # their parameters' scales
     cov: np.ndarray | None = None  # the severities' covariance

@@ -143,6 +143,18 @@ def joined(parts: list[tuple[Residual, np.ndarray, list[Residual]]]
     return Residual(keys, values, weights), white, tol
 
 
+def group_shrink(before: Test, after: list[Test]) -> float:
+    """How far a candidate closes the gap where the nominal's significant group lay: 1 -
+    the group's excess over its null mean (S - c nu) after it, over the excess before (1:
+    back to what noise and tolerances give; 0 or less: no closer)."""
+    same = next((x for x in after if (x.family, x.group) == (before.family, before.group)),
+                None)
+    if same is None:
+        return float("nan")
+    excess = before.s - before.c * before.nu
+    return 1.0 - max(same.s - same.c * same.nu, 0.0) / excess if excess > 0 else float("nan")
+
+
 def strongest(found: list[Test], false_alarm: float) -> tuple[bool, Test | None]:
     """Whether any group passes `false_alarm` / (the groups looked at), and the group with
     the least p."""

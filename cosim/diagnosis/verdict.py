@@ -34,7 +34,8 @@ def verdict(cands: list[Candidate], base: Baseline, ranking: list, catalogue: di
             "held_shrink_gap": shrink(h0.total(), c.held_gaps[0], h_floor) if ok
             else math.nan,
             "held_shrink": base.shrink_j(h_j0, c.held_j, True) if ok else math.nan,
-            "held_max_z": c.held_z, "held_where": c.held_where})
+            "held_max_z": c.held_z, "held_where": c.held_where,
+            "group_shrink": c.group_shrink})
     order = sorted(range(len(rows)), key=lambda i: -np.nan_to_num(rows[i]["held_shrink"],
                                                                   nan=-9))
     named = [rows[i] for i in order if names(cands[i], base, t)]
@@ -73,7 +74,13 @@ def verdict(cands: list[Candidate], base: Baseline, ranking: list, catalogue: di
 
 def names(c: Candidate, base: Baseline, t: Thresholds = THRESHOLDS) -> bool:
     """Whether c could be named: it shrinks J by min_shrink on the fit and held out,
-    leaving no feature it moves left_z scatters off unless it closes strong_shrink."""
+    leaving no feature it moves left_z scatters off unless it closes strong_shrink; and
+    where a group of features made the gap significant, it closes that group's excess by
+    min_shrink too (fitting and held-out rides together). J's shrink over hundreds of
+    features near their floor is noise's to give: a stiffer motor mount closed 55 % of a
+    J 1.1 floors (held out 90 %) and left the motor torque's levels, the one group beyond
+    its null, where they were (seed 777, development: a roller preload's friction)."""
     held = base.shrink_j(base.h_j0, c.held_j, True) if c.held_gaps else math.nan
     return held >= t.min_shrink and base.shrink_j(base.j0, c.fit_j) >= t.min_shrink and (
-        c.held_z < t.left_z or held >= t.strong_shrink)
+        c.held_z < t.left_z or held >= t.strong_shrink) and not (
+        c.group_shrink < t.min_shrink)

@@ -35,7 +35,7 @@ import numpy as np
 
 from cosim.diagnosis.catalogue import Effect, effects_from, load_catalogue, load_tolerances
 from cosim.diagnosis.linear import per_parameter
-from cosim.diagnosis.nominal import Baseline, gap_group, left_gap, nominal, significant
+from cosim.diagnosis.nominal import Baseline, left_gap, nominal, significant
 from cosim.diagnosis.pairs import Pairs
 from cosim.diagnosis.position import fit_passes
 from cosim.diagnosis.residual import left_z, where
@@ -71,7 +71,7 @@ class Diagnosis:
         self.catalogue = load_catalogue() if catalogue is None else catalogue
         self.tolerances = load_tolerances() if tolerances is None else tolerances
         self.exclude = set(exclude or ())
-        self._group = None  # the nominal's significant group (`nominal.gap_group`), in run
+        self._group = None  # the nominal's significant group (`nominal.significant`), in run
 
     @property
     def fits(self) -> list[Recording]:
@@ -97,8 +97,7 @@ class Diagnosis:
             base.h_j_floor, float(z.max()), where(base.r0, base.white),
             [w for r in fits + holds for w in r.warnings], log=runs.log)
         result.held_features = len(base.h0.keys)
-        gap_left, result.significance = significant(base, t)
-        self._group = gap_group(base, t)
+        gap_left, result.significance, self._group = significant(base, t)
         if not gap_left:
             return self._end(result, verdict="no significant gap")
         # full rides (four jerk phases each): effects that show only in others are not tried

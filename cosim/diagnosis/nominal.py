@@ -149,27 +149,20 @@ def jitter(runs: Runs, tolerances: dict[str, float], k: int, on: dict | None = N
     return out
 
 
-def significant(base: Baseline, t) -> tuple[bool, dict]:
+def significant(base: Baseline, t) -> tuple[bool, dict, object]:
     """Whether the nominal leaves a gap: G beyond `significant` times its floor (fitting or
     held out), a feature `max_z` scatters off, or a group of features beyond what noise
-    and tolerances give but at the rate `false_alarm` (`significance`); and the group test
-    with the least p, as a row for the result."""
+    and tolerances give but at the rate `false_alarm` (`significance`); the group test
+    with the least p, as a row for the result; and that test where it passes (what a named
+    cause must close, `verdict.names`), else None."""
     z = np.sqrt(base.white) * np.abs(base.r0.values)
     found = every_group(*joined([(base.r0, base.white, base.tol_fit),
                                  (base.h0, base.h_white, base.tol_held)]))
     grouped, best = strongest(found, t.false_alarm)
     row = {**best.row(), "groups": len(found), "passes": grouped} if best else {}
     return beyond_floor(base.r0.total(), base.floor, base.h0.total(), base.h_floor,
-                        float(z.max()), best.p * len(found) if best else 1.0, t), row
-
-
-def gap_group(base: Baseline, t):
-    """The group test that made the nominal's gap significant (the least p, passing at
-    `false_alarm` over the groups looked at), or None: what a named cause must close."""
-    found = every_group(*joined([(base.r0, base.white, base.tol_fit),
-                                 (base.h0, base.h_white, base.tol_held)]))
-    passes, best = strongest(found, t.false_alarm)
-    return best if passes else None
+                        float(z.max()), best.p * len(found) if best else 1.0, t), row, \
+        best if grouped else None
 
 
 def beyond_floor(g: float, floor: float, h_g: float, h_floor: float, max_z: float,
@@ -187,5 +180,5 @@ def left_gap(res: Residual | None, base: Baseline, t) -> bool:
         float(np.max(np.sqrt(base.white) * np.abs(res.values))) >= t.max_z
 
 
-__all__ = ["Baseline", "Stage", "beyond_floor", "gap_group", "jitter", "left_gap", "nominal",
+__all__ = ["Baseline", "Stage", "beyond_floor", "jitter", "left_gap", "nominal",
            "replicas", "significant"]

@@ -62,16 +62,11 @@ def whitening(floors: list[Residual], tolerance: list[Residual] | None = None,
 
 def feature_kind(key: tuple) -> tuple:
     """The kind a feature's noise scatter is pooled over: recording, channel, measure; the
-    travel bands per octave (their width in bins, so their scatter, grows with frequency);
-    the time bands per phase too: a band's estimate from the constant speed's ten seconds
-    scatters a third of one from a jerk phase's second (seed 777, case 15 of the gap
-    benchmark: 0.07-0.15 against the pool's 0.35 in acc_x's bands below 5 Hz, where a rail
-    misalignment 2.3x the nominal stood 4 sd out in the truth's own noise and under 1.5 sd
-    in the pooled scatter, and no lateral gap was found)."""
+    travel bands per octave (their width in bins, so their scatter, grows with frequency)."""
     measure = key[3].split("_")[0]
     if measure == "travel":
         measure += str(int(math.log2(float(key[3][7:].split("/")[0]))))
-    return (key[0], key[1], measure, key[2]) if measure == "band" else (key[0], key[1], measure)
+    return key[0], key[1], measure
 
 
 def floor_of(noise: list[Residual], tol: list[Residual], white: np.ndarray

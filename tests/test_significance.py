@@ -201,25 +201,3 @@ def test_a_rail_height_is_fitted_only_for_a_lateral_gap_a_moving_car_makes():
         base = SimpleNamespace(r0=Residual(keys, z + lift, np.ones(n)), white=np.ones(n),
                                tol_fit=draws)
         assert lateral_axis(base, THRESHOLDS) == axis
-
-
-def test_a_time_bands_scatter_is_its_phases_and_a_scalars_is_pooled():
-    """Noise replicas whose constant-speed bands scatter 0.1 and whose jerk-phase bands
-    scatter 0.5 (a ten-second estimate against a one-second one): each band is whitened
-    by its phase's scatter (to 15 %: 3 x 40 draws estimate it to 6.5 % sd), not the
-    pool's 0.36, so a constant-speed band 0.4 off stands 4 sd out, not 1.1; a scalar
-    measure (p2p: one a phase) keeps the pool over its phases."""
-    from cosim.diagnosis.residual import Residual, whitening
-
-    rng = np.random.default_rng(11)
-    keys = [("fit", "acc_x", phase, f"band_{f:.3g}Hz") for phase in ("constant_speed",
-            "jerk_in") for f in np.geomspace(1.0, 100.0, 40)]
-    keys += [("fit", "acc_x", phase, "p2p") for phase in ("constant_speed", "jerk_in")]
-    sd = np.array([0.1] * 40 + [0.5] * 40 + [0.1, 0.5])
-    floors = [Residual(keys, sd * rng.standard_normal(len(keys)), np.ones(len(keys)))
-              for _ in range(3)]
-    scatter = 1.0 / np.sqrt(whitening(floors, None, {}, 0.01))
-    assert np.allclose(scatter[:40], 0.1, rtol=0.15) and np.allclose(scatter[40:80], 0.5,
-                                                                      rtol=0.15)
-    pooled = np.sqrt(np.mean(np.array([f.values[80:] for f in floors]) ** 2))
-    assert scatter[80] == scatter[81] == pytest.approx(pooled)

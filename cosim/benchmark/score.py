@@ -55,7 +55,7 @@ def score(case: Case, r: DiagnosisResult, catalogue: dict,
         # the shown effects named, nothing beyond the case's (naming one the truth hides
         # beside the other is no error)
         row["top1"] = _same(named, want, classes) or (
-            _same(named, case.effects, classes) and set(want) < set(case.effects))
+            want != case.effects and _same(named, case.effects, classes))
         order = named + [n for c in r.candidates for n in c["effects"]] + \
             [s["effect"] for s in r.ranking]
         top3 = list(dict.fromkeys(order))[:3]
@@ -64,12 +64,12 @@ def score(case: Case, r: DiagnosisResult, catalogue: dict,
         row["held_shrink"] = (chosen.get("held_shrink") or 0.0) if row["top1"] else 0.0
         sig = chosen.get("sigma") or {}
         pars = chosen.get("parameters") or {}
-        # each truth parameter: how many of its sd the fit is off; a parameter the verdict
-        # did not fit (a wrong or no cause, a confusable twin fitted in its place) is a miss
-        # the shown effects' parameters (a hidden one's, where fitted, reported beside)
+        # each truth parameter of the shown effects (a hidden one's, where fitted, is
+        # reported beside): how many of its sd the fit is off; a parameter the verdict did
+        # not fit (a wrong or no cause, a confusable twin fitted in its place) is a miss
         mine = {p for e in want for p in (catalogue.get(e) or {}).get("parameters") or {}}
-        truth = {p: v for p, v in case.equivalent.items() if p in mine or want ==
-                 case.effects}
+        truth = case.equivalent if want == case.effects else {
+            p: v for p, v in case.equivalent.items() if p in mine}
         row["z"] = {p: (abs(pars[p] - v) / sig[p] if row["top1"] and p in pars and
                         sig.get(p) else math.inf) for p, v in truth.items()}
         row["within_2sd"] = all(z <= 2 for z in row["z"].values()) if row["z"] else None
